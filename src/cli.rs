@@ -57,6 +57,19 @@ enum BenchWhat {
         #[arg(long, default_value_t = 10)]
         rounds: usize,
     },
+    /// A fixed-size training run (evaluation only at the start and end, timed apart) with its
+    /// time breakdown and env steps per second.
+    Train {
+        /// The config to train.
+        #[arg(long, value_name = "FILE", default_value = "configs/ppo_walker.toml")]
+        config: PathBuf,
+        /// Env steps to train.
+        #[arg(long, value_name = "N", default_value_t = 100_000)]
+        steps: u64,
+        /// Override a config value, as for `train` (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        overrides: Vec<String>,
+    },
 }
 
 #[derive(Debug, Args)]
@@ -385,6 +398,9 @@ fn run_bench(args: BenchArgs) -> Result<(), String> {
         }
         BenchWhat::Learner { rounds } => {
             print!("{}", crate::bench::learner_bench(rounds).map_err(|e| e.to_string())?)
+        }
+        BenchWhat::Train { config, steps, overrides } => {
+            print!("{}", crate::bench::train_bench(&config, steps, &overrides)?)
         }
     }
     Ok(())

@@ -247,7 +247,8 @@ impl Agent for PPOAgent {
                     - entropy.clone().mul_scalar(c.ent_coef);
 
                 // Diagnostics: approx KL (Schulman's k3 estimator, as CleanRL) and the share
-                // of ratios outside the clip range.
+                // of ratios outside the clip range; detached, so that they add no graph nodes.
+                let (ratio, log_ratio) = (ratio.detach(), log_ratio.detach());
                 let approx_kl =
                     ((ratio.clone() - 1.0) - log_ratio).mean().into_scalar::<f32>() as f64;
                 let clip_frac = (ratio - 1.0)

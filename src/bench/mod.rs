@@ -2,9 +2,12 @@
 //!
 //! - [`env_bench`]: what a Walker2d-v4 step costs, raw and vectorised.
 //! - [`learner_bench`]: what policy inference and one PPO minibatch update cost.
+//! - [`train_bench`]: a fixed-size end-to-end training run, with its time breakdown.
 
 mod env;
 mod learner;
+mod train;
 
 pub use env::{EnvBenchOptions, EnvBenchReport, VecEnvThroughput, env_bench};
 pub use learner::{LearnerBenchReport, learner_bench};
+pub use train::{TrainBenchReport, train_bench};

@@ -3,8 +3,9 @@
 use std::any::Any;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::{Arc, Barrier, Mutex, MutexGuard, PoisonError};
+use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
 use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
 
 use serde::{Deserialize, Serialize};
 
@@ -115,8 +116,8 @@ enum StepFailure {
 
 /// Locks a cell. A cell's lock is only held around `Slot::step`, whose panics are caught, so
 /// the lock is never poisoned; should it be, its data is still consistent.
-fn lock(cell: &Mutex<Cell>) -> MutexGuard<'_, Cell> {
-    cell.lock().unwrap_or_else(PoisonError::into_inner)
+fn lock<T>(mutex: &Mutex<T>) -> MutexGuard<'_, T> {
+    mutex.lock().unwrap_or_else(PoisonError::into_inner)
 }
 
 /// Steps one copy with its action, keeping the result (or the panic) in the cell.
@@ -130,13 +131,65 @@ fn step_cell(cell: &Mutex<Cell>) {
     });
 }
 
+/// A barrier that spins briefly before it sleeps. A batch of env steps takes tens of µs, and
+/// waking a sleeping thread costs about as much on this project's 2-vCPU VM (a round trip
+/// through a futex measured 30 µs), so a `std::sync::Barrier` ate most of what a second
+/// thread gained. Spinning is bounded by `SPIN`, so idle workers (during updates) sleep.
+struct SpinBarrier {
+    threads: usize,
+    arrived: AtomicUsize,
+    generation: AtomicUsize,
+    lock: Mutex<()>,
+    wake: Condvar,
+}
+
+impl SpinBarrier {
+    const SPIN: Duration = Duration::from_micros(200);
+
+    fn new(threads: usize) -> Self {
+        SpinBarrier {
+            threads,
+            arrived: AtomicUsize::new(0),
+            generation: AtomicUsize::new(0),
+            lock: Mutex::new(()),
+            wake: Condvar::new(),
+        }
+    }
+
+    fn wait(&self) {
+        let generation = self.generation.load(Ordering::Acquire);
+        if self.arrived.fetch_add(1, Ordering::AcqRel) + 1 == self.threads {
+            // The last to arrive opens the barrier; the store under the lock cannot slip
+            // between a sleeper's check and its wait.
+            self.arrived.store(0, Ordering::Relaxed);
+            let _guard = lock(&self.lock);
+            self.generation.store(generation.wrapping_add(1), Ordering::Release);
+            self.wake.notify_all();
+            return;
+        }
+        let start = Instant::now();
+        let mut spins = 0u32;
+        while self.generation.load(Ordering::Acquire) == generation {
+            spins = spins.wrapping_add(1);
+            if spins % 64 == 0 && start.elapsed() > Self::SPIN {
+                let mut guard = lock(&self.lock);
+                while self.generation.load(Ordering::Acquire) == generation {
+                    guard = self.wake.wait(guard).unwrap_or_else(PoisonError::into_inner);
+                }
+                return;
+            }
+            std::hint::spin_loop();
+        }
+    }
+}
+
 /// What the workers and the calling thread share.
 struct Batch {
     cells: Arc<[Mutex<Cell>]>,
     /// Index of the next copy to claim in the batch in flight.
     next: AtomicUsize,
     /// Passed by the workers and the caller at the start and at the end of every batch.
-    barrier: Barrier,
+    barrier: SpinBarrier,
     /// Tells the workers, waiting at the start barrier, to exit.
     stop: AtomicBool,
 }
@@ -165,7 +218,7 @@ impl WorkerPool {
         let batch = Arc::new(Batch {
             cells,
             next: AtomicUsize::new(0),
-            barrier: Barrier::new(workers + 1),
+            barrier: SpinBarrier::new(workers + 1),
             stop: AtomicBool::new(false),
         });
         let workers = (0..workers)

@@ -1,13 +1,12 @@
 //! The actor (Gaussian policy) and the critic (state value), as separate networks.
 
 use burn::module::{Module, Param};
-use burn::tensor::activation::tanh;
 use burn::tensor::{Device, Tensor, TensorData};
 use rand::Rng;
 
 use super::NetConfig;
 use super::gaussian::DiagGaussian;
-use super::mlp::{Mlp, MlpConfig};
+use super::mlp::{Mlp, MlpConfig, tanh};
 use crate::envs::EnvSpec;
 
 /// π(a|s) = N(μ_θ(s), diag(exp(log_std))²): an MLP for the mean and a learned,

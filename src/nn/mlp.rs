@@ -2,7 +2,7 @@
 
 use burn::module::{Module, Param};
 use burn::nn::Linear;
-use burn::tensor::activation::{relu, tanh};
+use burn::tensor::activation::{relu, sigmoid};
 use burn::tensor::{Device, Tensor, TensorData};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
@@ -26,6 +26,14 @@ impl Activation {
             Activation::Relu => relu(x),
         }
     }
+}
+
+/// tanh(x), computed as 2·σ(2x) − 1 (equal in exact arithmetic; within 3e-7 of libm's
+/// tanhf in f32, see the test). Why: burn-flex evaluates `tanh` element by element through
+/// libm's `tanhf` (a third of a Walker2d training run's time) and `sigmoid` through `expf`; a
+/// PPO minibatch update is about 30 % faster this way (docs/benchmarks.md).
+pub fn tanh<const D: usize>(x: Tensor<D>) -> Tensor<D> {
+    sigmoid(x.mul_scalar(2.0)).mul_scalar(2.0).sub_scalar(1.0)
 }
 
 /// Shape and init of an [`Mlp`].
@@ -99,5 +107,29 @@ impl Mlp {
     pub fn forward(&self, x: Tensor<2>) -> Tensor<2> {
         let x = self.hidden.iter().fold(x, |x, layer| self.activation.forward(layer.forward(x)));
         self.output.forward(x)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use burn::tensor::Device;
+
+    #[test]
+    fn tanh_matches_libm_and_its_derivative() {
+        let device = Device::flex().autodiff();
+        let xs: Vec<f32> = (-2000..=2000).map(|k| k as f32 * 0.005).chain([1e-6, -30.0, 30.0]).collect();
+        let x = Tensor::<1>::from_data(TensorData::new(xs.clone(), [xs.len()]), &device)
+            .require_grad();
+        let y = tanh(x.clone());
+        let grads = y.clone().sum().backward();
+        let dy: Vec<f32> = x.grad(&grads).unwrap().into_data().try_into_vec().unwrap();
+        let y: Vec<f32> = y.into_data().try_into_vec().unwrap();
+        for ((&x, &y), &dy) in xs.iter().zip(&y).zip(&dy) {
+            let exact = (x as f64).tanh();
+            assert!((y as f64 - exact).abs() < 3e-7, "tanh({x}) = {y}, libm {exact}");
+            let slope = 1.0 - exact * exact;
+            assert!((dy as f64 - slope).abs() < 1e-6, "tanh'({x}) = {dy}, exact {slope}");
+        }
     }
 }

@@ -1,0 +1,293 @@
+//! How high can a Pendulum-v1 evaluation score go? The best return found by optimal control
+//! for each start state of an evaluation set, as a yardstick for learned policies.
+//!
+//! For every start state this runs finite-horizon dynamic programming over a (θ, θ̇) grid
+//! (200 stages, bilinear interpolation), rolls the resulting time-varying policy out from the
+//! exact start state, and then refines the 200 actions by projected gradient ascent through the
+//! dynamics. The returned action sequence is scored by replaying it on cinder's own
+//! `Pendulum` env, so every figure printed is a return that some action sequence achieves: it
+//! is a lower bound on the optimum (a policy must act without knowing the future, so no policy
+//! can beat the optimum of each episode).
+//!
+//! Run: `cargo run --release --example pendulum_optimum [-- RUN_SEEDS... [--sets N]]`
+//! (defaults: the evaluation episodes of run seeds 0–4, and the `cinder eval --seed 1..=30`
+//! sets), or `... -- --seed S --episodes N` for the episodes of `cinder eval --seed S
+//! --episodes N`. `--grids 720x721x81,1024x1025x41` sets the DP grids (θ × θ̇ × torque points;
+//! default `360x361x41,512x513x41`).
+
+use std::process::ExitCode;
+
+use cinder::envs::{Env, Pendulum};
+use cinder::seeding::{Stream, derive_seed, stream_seed};
+
+// Pendulum-v1's constants (Gymnasium 1.1.1, `classic_control/pendulum.py`). The dynamics are
+// written out again here because the optimiser needs them inside tight loops and their
+// derivatives; final scores go through `cinder::envs::Pendulum`, and the two are checked to agree.
+const DT: f64 = 0.05;
+const MAX_SPEED: f64 = 8.0;
+const MAX_TORQUE: f64 = 2.0;
+const HORIZON: usize = 200;
+
+fn angle_normalize(x: f64) -> f64 {
+    (x + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI) - std::f64::consts::PI
+}
+
+fn cost(th: f64, thdot: f64, u: f64) -> f64 {
+    let a = angle_normalize(th);
+    a * a + 0.1 * thdot * thdot + 0.001 * u * u
+}
+
+fn next_state(th: f64, thdot: f64, u: f64) -> (f64, f64) {
+    let new_thdot = (thdot + (15.0 * th.sin() + 3.0 * u) * DT).clamp(-MAX_SPEED, MAX_SPEED);
+    (th + new_thdot * DT, new_thdot)
+}
+
+/// Value tables `V_t` on a periodic θ grid × a bounded θ̇ grid, for t = 0..=HORIZON.
+struct ValueTables {
+    n_th: usize,
+    n_w: usize,
+    tables: Vec<Vec<f32>>,
+}
+
+impl ValueTables {
+    fn index(&self, th: f64, thdot: f64) -> (usize, usize, f64, f64) {
+        let two_pi = 2.0 * std::f64::consts::PI;
+        let x = (th + std::f64::consts::PI).rem_euclid(two_pi) / two_pi * self.n_th as f64;
+        let y = (thdot + MAX_SPEED) / (2.0 * MAX_SPEED) * (self.n_w - 1) as f64;
+        let (i, j) = (x.floor() as usize % self.n_th, (y.floor() as usize).min(self.n_w - 2));
+        (i, j, x - x.floor(), y - j as f64)
+    }
+
+    fn interpolate(&self, t: usize, th: f64, thdot: f64) -> f64 {
+        let v = &self.tables[t];
+        let (i, j, fx, fy) = self.index(th, thdot);
+        let i1 = (i + 1) % self.n_th;
+        let at = |i: usize, j: usize| v[i * self.n_w + j] as f64;
+        (1.0 - fx) * ((1.0 - fy) * at(i, j) + fy * at(i, j + 1))
+            + fx * ((1.0 - fy) * at(i1, j) + fy * at(i1, j + 1))
+    }
+
+    /// Backward induction: `V_t(s) = max_u −c(s, u) + V_{t+1}(f(s, u))`, `V_HORIZON = 0`.
+    fn solve(n_th: usize, n_w: usize, n_u: usize) -> ValueTables {
+        let mut vt = ValueTables { n_th, n_w, tables: vec![vec![0.0; n_th * n_w]] };
+        let actions: Vec<f64> = (0..n_u)
+            .map(|k| -MAX_TORQUE + 2.0 * MAX_TORQUE * k as f64 / (n_u - 1) as f64)
+            .collect();
+        for _ in 0..HORIZON {
+            let mut next = vec![0.0f32; n_th * n_w];
+            let rows_per_thread = n_th.div_ceil(2);
+            std::thread::scope(|scope| {
+                for (chunk, rows) in next.chunks_mut(rows_per_thread * n_w).enumerate() {
+                    let (vt, actions) = (&vt, &actions);
+                    scope.spawn(move || {
+                        for (r, row) in rows.chunks_mut(n_w).enumerate() {
+                            let i = chunk * rows_per_thread + r;
+                            let th = -std::f64::consts::PI
+                                + 2.0 * std::f64::consts::PI * i as f64 / n_th as f64;
+                            for (j, cell) in row.iter_mut().enumerate() {
+                                let w = -MAX_SPEED + 2.0 * MAX_SPEED * j as f64 / (n_w - 1) as f64;
+                                *cell = actions
+                                    .iter()
+                                    .map(|&u| {
+                                        let (th2, w2) = next_state(th, w, u);
+                                        -cost(th, w, u) + vt.interpolate(0, th2, w2)
+                                    })
+                                    .fold(f64::NEG_INFINITY, f64::max)
+                                    as f32;
+                            }
+                        }
+                    });
+                }
+            });
+            // The newest table goes first, so `tables[0]` is always V_{t+1} while solving V_t.
+            vt.tables.insert(0, next);
+        }
+        vt
+    }
+
+    /// Greedy rollout of the DP policy from an exact start state, with a finer action grid.
+    fn rollout(&self, th0: f64, thdot0: f64) -> Vec<f64> {
+        let (mut th, mut w) = (th0, thdot0);
+        let fine: Vec<f64> = (0..=400).map(|k| -MAX_TORQUE + 0.01 * k as f64).collect();
+        (0..HORIZON)
+            .map(|t| {
+                let score = |u: f64| {
+                    let (th2, w2) = next_state(th, w, u);
+                    -cost(th, w, u) + self.interpolate(t + 1, th2, w2)
+                };
+                let u =
+                    fine.iter().copied().max_by(|&a, &b| score(a).total_cmp(&score(b))).unwrap();
+                (th, w) = next_state(th, w, u);
+                u
+            })
+            .collect()
+    }
+}
+
+fn total_return(th0: f64, thdot0: f64, actions: &[f64]) -> f64 {
+    let (mut th, mut w) = (th0, thdot0);
+    actions
+        .iter()
+        .map(|&u| {
+            let c = cost(th, w, u);
+            (th, w) = next_state(th, w, u);
+            -c
+        })
+        .sum()
+}
+
+/// Projected gradient ascent on the action sequence (gradient by the adjoint recursion);
+/// returns the best sequence seen.
+fn refine(th0: f64, thdot0: f64, start: Vec<f64>) -> Vec<f64> {
+    let mut best = (total_return(th0, thdot0, &start), start.clone());
+    let mut actions = start;
+    let mut step = 1e-2;
+    for _ in 0..3000 {
+        // Forward pass, keeping the states and whether the speed clip was active.
+        let mut states = Vec::with_capacity(HORIZON + 1);
+        let mut clipped = Vec::with_capacity(HORIZON);
+        let (mut th, mut w) = (th0, thdot0);
+        states.push((th, w));
+        for &u in &actions {
+            let raw = w + (15.0 * th.sin() + 3.0 * u) * DT;
+            clipped.push(raw.abs() > MAX_SPEED);
+            (th, w) = next_state(th, w, u);
+            states.push((th, w));
+        }
+        // Backward pass: (gth, gw) = ∂(future return)/∂(θ_t, θ̇_t).
+        let (mut gth, mut gw) = (0.0, 0.0);
+        let mut grad = vec![0.0; HORIZON];
+        for t in (0..HORIZON).rev() {
+            let (th, w) = states[t];
+            // Through s_{t+1}: θ' = θ + ω'·dt, ω' = clip(ω + (15 sin θ + 3u)·dt).
+            let g_wnew = if clipped[t] { 0.0 } else { gw + gth * DT };
+            grad[t] = -0.002 * actions[t] + g_wnew * 3.0 * DT;
+            let new_gth = -2.0 * angle_normalize(th) + gth + g_wnew * 15.0 * th.cos() * DT;
+            let new_gw = -0.2 * w + g_wnew;
+            (gth, gw) = (new_gth, new_gw);
+        }
+        let candidate: Vec<f64> = actions
+            .iter()
+            .zip(&grad)
+            .map(|(u, g)| (u + step * g).clamp(-MAX_TORQUE, MAX_TORQUE))
+            .collect();
+        let value = total_return(th0, thdot0, &candidate);
+        if value > best.0 {
+            best = (value, candidate.clone());
+            actions = candidate;
+            step *= 1.2;
+        } else {
+            step *= 0.5;
+            if step < 1e-9 {
+                break;
+            }
+        }
+    }
+    best.1
+}
+
+/// The return of `actions` played on cinder's Pendulum env from the state `seed` resets to.
+fn score_on_env(seed: u64, actions: &[f64]) -> f64 {
+    let mut env = Pendulum::new();
+    env.reset(Some(seed));
+    actions.iter().map(|&u| env.step(&[u]).expect("a valid action").reward).sum()
+}
+
+/// The best return found for each of the `episodes` episodes reset from `set_seed` (as
+/// `cinder eval --seed set_seed --episodes episodes` plays them).
+fn set_optimum(tables: &[ValueTables], set_seed: u64, episodes: usize) -> Vec<f64> {
+    let mut returns = Vec::with_capacity(episodes);
+    for i in 0..episodes {
+        let seed = derive_seed(set_seed, i as u64);
+        let mut env = Pendulum::new();
+        env.reset(Some(seed));
+        let (th0, w0) = (env.state()[0], env.state()[1]);
+        let best = tables
+            .iter()
+            .map(|vt| refine(th0, w0, vt.rollout(th0, w0)))
+            .map(|a| (total_return(th0, w0, &a), a))
+            .max_by(|a, b| a.0.total_cmp(&b.0))
+            .unwrap();
+        let on_env = score_on_env(seed, &best.1);
+        assert!((on_env - best.0).abs() < 1e-6, "env {on_env} vs model {}", best.0);
+        returns.push(on_env);
+    }
+    returns
+}
+
+fn mean(x: &[f64]) -> f64 {
+    x.iter().sum::<f64>() / x.len() as f64
+}
+
+fn main() -> ExitCode {
+    let (mut run_seeds, mut sets, mut one_set, mut episodes) = (Vec::new(), 30u64, None, 20);
+    let mut grids = vec![(360, 361, 41), (512, 513, 41)];
+    let mut args = std::env::args().skip(1);
+    while let Some(arg) = args.next() {
+        if arg == "--grids" {
+            let parsed: Option<Vec<(usize, usize, usize)>> = args.next().and_then(|v| {
+                v.split(',')
+                    .map(|g| {
+                        match g.split('x').map(str::parse).collect::<Result<Vec<usize>, _>>() {
+                            Ok(d) if d.len() == 3 && d.iter().all(|&n| n >= 3) => {
+                                Some((d[0], d[1], d[2]))
+                            }
+                            _ => None,
+                        }
+                    })
+                    .collect()
+            });
+            match parsed {
+                Some(g) if !g.is_empty() => grids = g,
+                _ => {
+                    eprintln!("error: --grids takes e.g. 360x361x41,512x513x41 (each at least 3)");
+                    return ExitCode::from(2);
+                }
+            }
+            continue;
+        }
+        let flag = matches!(arg.as_str(), "--sets" | "--seed" | "--episodes");
+        let value = if flag { args.next().and_then(|v| v.parse::<u64>().ok()) } else { None };
+        match (arg.as_str(), value, arg.parse::<u64>()) {
+            ("--sets", Some(n), _) => sets = n,
+            ("--seed", Some(s), _) => one_set = Some(s),
+            ("--episodes", Some(n), _) if n > 0 => episodes = n as usize,
+            (_, None, Ok(seed)) if !flag => run_seeds.push(seed),
+            _ => {
+                eprintln!(
+                    "error: usage: pendulum_optimum [RUN_SEED ...] [--sets N] | --seed S \
+                     [--episodes N]; `{arg}` is not understood or lacks its number"
+                );
+                return ExitCode::from(2);
+            }
+        }
+    }
+    if run_seeds.is_empty() {
+        run_seeds = (0..5).collect();
+    }
+    // Two grids: their interpolation errors differ, and the better refined rollout is kept.
+    let tables: Vec<ValueTables> =
+        grids.iter().map(|&(a, b, c)| ValueTables::solve(a, b, c)).collect();
+    if let Some(seed) = one_set {
+        let opt = set_optimum(&tables, seed, episodes);
+        println!(
+            "episodes of `cinder eval --seed {seed} --episodes {episodes}`: best return found, mean {:.2}",
+            mean(&opt)
+        );
+        return ExitCode::SUCCESS;
+    }
+    println!("evaluation episodes of run seed | best return found: 20-episode mean | per episode");
+    for &run_seed in &run_seeds {
+        let opt = set_optimum(&tables, stream_seed(run_seed, Stream::EvalEnvs), episodes);
+        let each: Vec<String> = opt.iter().map(|r| format!("{r:.1}")).collect();
+        println!("{run_seed} | {:.1} | {}", mean(&opt), each.join(" "));
+    }
+    let mut means: Vec<f64> =
+        (1..=sets).map(|s| mean(&set_optimum(&tables, s, episodes))).collect();
+    means.sort_by(f64::total_cmp);
+    let list: Vec<String> = means.iter().map(|m| format!("{m:.0}")).collect();
+    let at_least = means.iter().filter(|&&m| m >= -150.0).count();
+    println!("`cinder eval --seed 1..={sets}` sets, sorted: {}", list.join(" "));
+    println!("sets whose best found mean is >= -150: {at_least} of {sets}");
+    ExitCode::SUCCESS
+}
