@@ -171,7 +171,7 @@ impl SpinBarrier {
         let mut spins = 0u32;
         while self.generation.load(Ordering::Acquire) == generation {
             spins = spins.wrapping_add(1);
-            if spins % 64 == 0 && start.elapsed() > Self::SPIN {
+            if spins.is_multiple_of(64) && start.elapsed() > Self::SPIN {
                 let mut guard = lock(&self.lock);
                 while self.generation.load(Ordering::Acquire) == generation {
                     guard = self.wake.wait(guard).unwrap_or_else(PoisonError::into_inner);

@@ -118,9 +118,10 @@ mod tests {
     #[test]
     fn tanh_matches_libm_and_its_derivative() {
         let device = Device::flex().autodiff();
-        let xs: Vec<f32> = (-2000..=2000).map(|k| k as f32 * 0.005).chain([1e-6, -30.0, 30.0]).collect();
-        let x = Tensor::<1>::from_data(TensorData::new(xs.clone(), [xs.len()]), &device)
-            .require_grad();
+        let xs: Vec<f32> =
+            (-2000..=2000).map(|k| k as f32 * 0.005).chain([1e-6, -30.0, 30.0]).collect();
+        let x =
+            Tensor::<1>::from_data(TensorData::new(xs.clone(), [xs.len()]), &device).require_grad();
         let y = tanh(x.clone());
         let grads = y.clone().sum().backward();
         let dy: Vec<f32> = x.grad(&grads).unwrap().into_data().try_into_vec().unwrap();
