@@ -119,6 +119,41 @@ pub fn save(
     Ok(())
 }
 
+/// Puts back a checkpoint whose [`save`] was interrupted between its two renames (e.g. by a
+/// second Ctrl-C), which leaves no `dir` but the new version as `.NAME.tmp-PID` and the old one
+/// as `.NAME.old-PID`. The old folder is only moved aside once the new one is complete, so the
+/// new one wins when both are there. Returns whether anything was restored. Only for the
+/// writer's side (resuming): a reader could race a save in progress.
+pub fn recover_interrupted_save(dir: &Path) -> Result<bool, CheckpointError> {
+    if dir.exists() {
+        return Ok(false);
+    }
+    let parent = dir.parent().unwrap_or(Path::new("."));
+    let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let Ok(entries) = std::fs::read_dir(parent) else {
+        return Ok(false);
+    };
+    let old_prefix = format!(".{name}.old-");
+    let mut olds: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().starts_with(&old_prefix))
+        .map(|e| e.path())
+        .collect();
+    olds.sort();
+    let Some(old) = olds.pop() else {
+        return Ok(false);
+    };
+    let pid = old.file_name().unwrap_or_default().to_string_lossy()[old_prefix.len()..].to_string();
+    let new = parent.join(format!(".{name}.tmp-{pid}"));
+    if new.is_dir() {
+        std::fs::rename(&new, dir).map_err(|e| io_err(dir, e))?;
+        std::fs::remove_dir_all(&old).map_err(|e| io_err(&old, e))?;
+    } else {
+        std::fs::rename(&old, dir).map_err(|e| io_err(dir, e))?;
+    }
+    Ok(true)
+}
+
 /// The normalisers must be those the config asks for, of the checkpoint's sizes.
 fn check_normalizers(
     n: &Normalizers,
@@ -215,5 +250,49 @@ impl Checkpoint {
             _ => io_err(&path, e),
         })?;
         serde_json::from_str(&text).map_err(|e| io_err(&path, e))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir =
+            std::env::temp_dir().join(format!("cinder-recover-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    fn folder_with(path: &Path, text: &str) {
+        std::fs::create_dir_all(path).unwrap();
+        std::fs::write(path.join("meta.json"), text).unwrap();
+    }
+
+    #[test]
+    fn an_interrupted_save_is_put_back() {
+        // Interrupted between the renames: the new version wins, the old one goes.
+        let first = scratch("both");
+        let run = first.clone();
+        folder_with(&run.join(".last.old-42"), "old");
+        folder_with(&run.join(".last.tmp-42"), "new");
+        assert!(recover_interrupted_save(&run.join("last")).unwrap());
+        assert_eq!(std::fs::read_to_string(run.join("last/meta.json")).unwrap(), "new");
+        assert!(!run.join(".last.old-42").exists() && !run.join(".last.tmp-42").exists());
+
+        // Only the old one (another PID's unfinished temp folder is not taken).
+        let run = scratch("old");
+        folder_with(&run.join(".last.old-7"), "old");
+        folder_with(&run.join(".last.tmp-8"), "unfinished");
+        assert!(recover_interrupted_save(&run.join("last")).unwrap());
+        assert_eq!(std::fs::read_to_string(run.join("last/meta.json")).unwrap(), "old");
+
+        // Nothing to do when the checkpoint is there, or was never written.
+        assert!(!recover_interrupted_save(&run.join("last")).unwrap());
+        assert!(!recover_interrupted_save(&run.join("best")).unwrap());
+        for dir in [first, run] {
+            let _ = std::fs::remove_dir_all(dir);
+        }
     }
 }

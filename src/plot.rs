@@ -154,7 +154,7 @@ pub fn learning_curves_svg(title: &str, groups: &[RunGroup], hline: Option<f64>)
             band.join(" ")
         );
     }
-    for (k, (curve, group)) in curves.iter().zip(groups).enumerate() {
+    for (k, curve) in curves.iter().enumerate() {
         let colour = COLOURS[k % COLOURS.len()];
         let line: Vec<String> =
             curve.iter().map(|p| format!("{:.1},{:.1}", x(p.0 as f64), y(p.1))).collect();
@@ -163,9 +163,21 @@ pub fn learning_curves_svg(title: &str, groups: &[RunGroup], hline: Option<f64>)
             r#"<polyline points="{}" fill="none" stroke="{colour}" stroke-width="2"/>"#,
             line.join(" ")
         );
-        // Legend in the lower right, where rising learning curves leave room.
-        let ly = TOP + ph - 16.0 - 20.0 * (groups.len() - 1 - k) as f64;
-        let lx = LEFT + pw - 400.0;
+    }
+    // Legend in the lower right, where rising learning curves leave room, on a white box so
+    // that curves passing underneath do not hide it.
+    let (lx, bottom) = (LEFT + pw - 400.0, TOP + ph - 16.0);
+    let top = bottom - 20.0 * (groups.len() - 1) as f64;
+    let _ = writeln!(
+        s,
+        r##"<rect x="{}" y="{:.1}" width="390" height="{:.1}" fill="white" fill-opacity="0.85" stroke="#ccc"/>"##,
+        lx - 8.0,
+        top - 13.0,
+        bottom - top + 24.0
+    );
+    for (k, group) in groups.iter().enumerate() {
+        let colour = COLOURS[k % COLOURS.len()];
+        let ly = top + 20.0 * k as f64;
         let _ = writeln!(
             s,
             r#"<line x1="{lx}" y1="{ly:.1}" x2="{}" y2="{ly:.1}" stroke="{colour}" stroke-width="3"/>"#,

@@ -281,6 +281,9 @@ impl Run {
     /// The run in `run_dir`, as its `last/` checkpoint left it; its logs are cut back to it.
     fn resume(config: &Config, run_dir: &Path, venv: VecEnv) -> Result<Run, TrainError> {
         let last = run_dir.join("last");
+        if checkpoint::recover_interrupted_save(&last)? {
+            tracing::warn!("{}: restored from a save that was interrupted", last.display());
+        }
         if !last.is_dir() {
             return Err(TrainError::Resume(format!(
                 "{} is missing: the run wrote no checkpoint to resume from",
