@@ -15,10 +15,9 @@
 //! --episodes N`. `--grids 720x721x81,1024x1025x41` sets the DP grids (θ × θ̇ × torque points;
 //! default `360x361x41,512x513x41`).
 
-use std::process::ExitCode;
-
 use cinder::envs::{Env, Pendulum};
 use cinder::seeding::{Stream, derive_seed, stream_seed};
+use clap::Parser;
 
 // Pendulum-v1's constants (Gymnasium 1.1.1, `classic_control/pendulum.py`). The dynamics are
 // written out again here because the optimiser needs them inside tight loops and their
@@ -219,69 +218,64 @@ fn mean(x: &[f64]) -> f64 {
     x.iter().sum::<f64>() / x.len() as f64
 }
 
-fn main() -> ExitCode {
-    let (mut run_seeds, mut sets, mut one_set, mut episodes) = (Vec::new(), 30u64, None, 20);
-    let mut grids = vec![(360, 361, 41), (512, 513, 41)];
-    let mut args = std::env::args().skip(1);
-    while let Some(arg) = args.next() {
-        if arg == "--grids" {
-            let parsed: Option<Vec<(usize, usize, usize)>> = args.next().and_then(|v| {
-                v.split(',')
-                    .map(|g| {
-                        match g.split('x').map(str::parse).collect::<Result<Vec<usize>, _>>() {
-                            Ok(d) if d.len() == 3 && d.iter().all(|&n| n >= 3) => {
-                                Some((d[0], d[1], d[2]))
-                            }
-                            _ => None,
-                        }
-                    })
-                    .collect()
-            });
-            match parsed {
-                Some(g) if !g.is_empty() => grids = g,
-                _ => {
-                    eprintln!("error: --grids takes e.g. 360x361x41,512x513x41 (each at least 3)");
-                    return ExitCode::from(2);
-                }
-            }
-            continue;
-        }
-        let flag = matches!(arg.as_str(), "--sets" | "--seed" | "--episodes");
-        let value = if flag { args.next().and_then(|v| v.parse::<u64>().ok()) } else { None };
-        match (arg.as_str(), value, arg.parse::<u64>()) {
-            ("--sets", Some(n), _) => sets = n,
-            ("--seed", Some(s), _) => one_set = Some(s),
-            ("--episodes", Some(n), _) if n > 0 => episodes = n as usize,
-            (_, None, Ok(seed)) if !flag => run_seeds.push(seed),
-            _ => {
-                eprintln!(
-                    "error: usage: pendulum_optimum [RUN_SEED ...] [--sets N] | --seed S \
-                     [--episodes N]; `{arg}` is not understood or lacks its number"
-                );
-                return ExitCode::from(2);
-            }
+/// One DP grid: θ points × θ̇ points × torque levels, written `360x361x41`.
+#[derive(Debug, Clone, Copy)]
+struct Grid(usize, usize, usize);
+
+impl std::str::FromStr for Grid {
+    type Err = String;
+
+    fn from_str(text: &str) -> Result<Grid, String> {
+        match text.split('x').map(str::parse).collect::<Result<Vec<usize>, _>>() {
+            Ok(d) if d.len() == 3 && d.iter().all(|&n| n >= 3) => Ok(Grid(d[0], d[1], d[2])),
+            _ => Err(format!("`{text}` is not a grid such as 360x361x41 (each at least 3)")),
         }
     }
-    if run_seeds.is_empty() {
-        run_seeds = (0..5).collect();
-    }
-    // Two grids: their interpolation errors differ, and the better refined rollout is kept.
+}
+
+/// The best return optimal control finds on Pendulum-v1 evaluation episodes.
+#[derive(Debug, Parser)]
+struct Args {
+    /// Run seeds whose evaluation episodes to solve (default 0 1 2 3 4).
+    run_seeds: Vec<u64>,
+    /// Also solve the sets of `cinder eval --seed 1..=N`.
+    #[arg(long, default_value_t = 30)]
+    sets: u64,
+    /// Solve only the episodes of `cinder eval --seed S`.
+    #[arg(long, value_name = "S")]
+    seed: Option<u64>,
+    /// Episodes per set, as `cinder eval --episodes`.
+    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u64).range(1..))]
+    episodes: u64,
+    /// DP grids; the best refined rollout over all of them is kept (their interpolation
+    /// errors differ).
+    #[arg(long, value_delimiter = ',', default_value = "360x361x41,512x513x41")]
+    grids: Vec<Grid>,
+}
+
+fn main() {
+    let args = Args::parse();
+    let episodes = args.episodes as usize;
+    let run_seeds = if args.run_seeds.is_empty() { (0..5).collect() } else { args.run_seeds };
     let tables: Vec<ValueTables> =
-        grids.iter().map(|&(a, b, c)| ValueTables::solve(a, b, c)).collect();
-    if let Some(seed) = one_set {
+        args.grids.iter().map(|&Grid(a, b, c)| ValueTables::solve(a, b, c)).collect();
+    if let Some(seed) = args.seed {
         let opt = set_optimum(&tables, seed, episodes);
         println!(
             "episodes of `cinder eval --seed {seed} --episodes {episodes}`: best return found, mean {:.2}",
             mean(&opt)
         );
-        return ExitCode::SUCCESS;
+        return;
     }
-    println!("evaluation episodes of run seed | best return found: 20-episode mean | per episode");
+    println!(
+        "evaluation episodes of run seed | best return found: {episodes}-episode mean | per episode"
+    );
     for &run_seed in &run_seeds {
         let opt = set_optimum(&tables, stream_seed(run_seed, Stream::EvalEnvs), episodes);
         let each: Vec<String> = opt.iter().map(|r| format!("{r:.1}")).collect();
         println!("{run_seed} | {:.1} | {}", mean(&opt), each.join(" "));
     }
+    let sets = args.sets;
     let mut means: Vec<f64> =
         (1..=sets).map(|s| mean(&set_optimum(&tables, s, episodes))).collect();
     means.sort_by(f64::total_cmp);
@@ -289,5 +283,4 @@ fn main() -> ExitCode {
     let at_least = means.iter().filter(|&&m| m >= -150.0).count();
     println!("`cinder eval --seed 1..={sets}` sets, sorted: {}", list.join(" "));
     println!("sets whose best found mean is >= -150: {at_least} of {sets}");
-    ExitCode::SUCCESS
 }

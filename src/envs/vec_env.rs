@@ -114,8 +114,9 @@ enum StepFailure {
     Panic(Box<dyn Any + Send>),
 }
 
-/// Locks a cell. A cell's lock is only held around `Slot::step`, whose panics are caught, so
-/// the lock is never poisoned; should it be, its data is still consistent.
+/// Locks a cell or the barrier's sleep lock. Neither is held across code that can panic (a
+/// cell's lock only around `Slot::step`, whose panics are caught), so neither is poisoned;
+/// should one be, its data is still consistent.
 fn lock<T>(mutex: &Mutex<T>) -> MutexGuard<'_, T> {
     mutex.lock().unwrap_or_else(PoisonError::into_inner)
 }

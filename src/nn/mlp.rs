@@ -113,7 +113,6 @@ impl Mlp {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use burn::tensor::Device;
 
     #[test]
     fn tanh_matches_libm_and_its_derivative() {
