@@ -11,7 +11,7 @@ use std::process::ExitCode;
 use cinder::agents::PPOConfig;
 use cinder::config::{AgentConfig, Config};
 use cinder::envs::{Env, EnvError, EnvSpec, Step, VecEnv, check_action, parse_snapshot};
-use cinder::train::{TrainOptions, train_on};
+use cinder::train::{TrainOptions, train_with};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -115,7 +115,9 @@ fn main() -> ExitCode {
 
     let run_dir = std::env::temp_dir().join(format!("cinder-custom-env-{}", std::process::id()));
     let options = TrainOptions::new(&run_dir);
-    let summary = match train_on(&config, &options, copies(4), copies(config.eval.episodes)) {
+    let (venv, eval_venv) = (copies(4), copies(config.eval.episodes));
+    let mut agent = config.agent.build(venv.spec(), &config.nn, config.train.seed);
+    let summary = match train_with(&config, &options, agent.as_mut(), venv, eval_venv) {
         Ok(summary) => summary,
         Err(e) => {
             eprintln!("custom_env: {e}");

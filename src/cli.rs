@@ -7,14 +7,12 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Args, Parser, Subcommand};
 
-use crate::checkpoint::Checkpoint;
-use crate::config::Config;
-use crate::eval::evaluate;
 use crate::plot::learning_curves_svg;
 use crate::report::{RunCurve, RunGroup, markdown_table};
-use crate::train::{
-    TrainError, TrainOptions, build_agent, build_venv, default_run_dir, eval_seed, train,
-};
+use cinder::checkpoint::Checkpoint;
+use cinder::config::Config;
+use cinder::eval::evaluate;
+use cinder::train::{TrainError, TrainOptions, build_venv, eval_seed, train};
 
 /// On-policy deep RL (A2C, PPO) in Rust: train, evaluate and benchmark agents.
 #[derive(Debug, Parser)]
@@ -263,6 +261,13 @@ fn stop_on_signals() -> Result<Arc<AtomicBool>, String> {
     Ok(flag)
 }
 
+/// The default run directory: `runs/<config stem>-s<seed>-<UTC timestamp>`.
+fn default_run_dir(config_path: &Path, seed: u64) -> PathBuf {
+    let stem = config_path.file_stem().map_or("run".into(), |s| s.to_string_lossy().into_owned());
+    let now = jiff::Timestamp::now().strftime("%Y%m%d-%H%M%S");
+    PathBuf::from("runs").join(format!("{stem}-s{seed}-{now}"))
+}
+
 /// A run directory must be new or empty: an earlier run's files are never overwritten.
 fn check_fresh_run_dir(dir: &Path) -> Result<(), String> {
     match std::fs::read_dir(dir).map(|mut entries| entries.next().is_some()) {
@@ -285,22 +290,7 @@ fn run_eval(args: EvalArgs) -> Result<(), String> {
     }
     let mut venv = build_venv(&config, episodes).map_err(|e| e.to_string())?;
     let spec = venv.spec().clone();
-    if (spec.id.as_str(), spec.obs_dim, spec.act_dim)
-        != (ckpt.meta.env_id.as_str(), ckpt.meta.obs_dim, ckpt.meta.act_dim)
-    {
-        return Err(format!(
-            "{}: checkpoint is for {} ({} → {}), its config builds {} ({} → {})",
-            args.checkpoint.display(),
-            ckpt.meta.env_id,
-            ckpt.meta.obs_dim,
-            ckpt.meta.act_dim,
-            spec.id,
-            spec.obs_dim,
-            spec.act_dim
-        ));
-    }
-    let mut agent = build_agent(&config, &spec);
-    agent.load(&ckpt.dir).map_err(|e| e.to_string())?;
+    let mut agent = ckpt.load_agent(&spec).map_err(|e| e.to_string())?;
     let seed = match (args.seed, args.episodes_of_run_seed) {
         (Some(seed), _) => seed,
         (None, Some(run_seed)) => {

@@ -10,11 +10,12 @@
 //! ```
 
 use std::fmt;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::agents::{A2CConfig, PPOConfig};
+pub use crate::agents::AgentConfig;
+pub use crate::checks::{Checks, ConfigError};
 use crate::envs::ENV_IDS;
 use crate::nn::NetConfig;
 
@@ -59,48 +60,6 @@ impl EnvConfig {
             std::thread::available_parallelism().map_or(1, usize::from)
         } else {
             self.threads
-        }
-    }
-}
-
-/// `[agent]`: `algo` picks the algorithm; the other keys are that algorithm's.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "algo", rename_all = "lowercase")]
-pub enum AgentConfig {
-    /// Advantage actor-critic (TD-error advantage, one gradient step per batch).
-    A2c(A2CConfig),
-    /// PPO-Clip with GAE.
-    Ppo(PPOConfig),
-}
-
-impl Default for AgentConfig {
-    fn default() -> Self {
-        AgentConfig::A2c(A2CConfig::default())
-    }
-}
-
-impl AgentConfig {
-    /// The algorithm's name as the config spells it.
-    pub fn algo(&self) -> &'static str {
-        match self {
-            AgentConfig::A2c(_) => "a2c",
-            AgentConfig::Ppo(_) => "ppo",
-        }
-    }
-
-    /// Discount factor.
-    pub fn gamma(&self) -> f64 {
-        match self {
-            AgentConfig::A2c(c) => c.gamma,
-            AgentConfig::Ppo(c) => c.gamma,
-        }
-    }
-
-    /// Steps per env between two updates (the rollout length T).
-    pub fn n_steps(&self) -> usize {
-        match self {
-            AgentConfig::A2c(c) => c.n_steps,
-            AgentConfig::Ppo(c) => c.n_steps,
         }
     }
 }
@@ -155,67 +114,6 @@ impl Default for EvalConfig {
     }
 }
 
-/// A configuration problem, said in one line.
-#[derive(Debug, Clone, PartialEq)]
-pub enum ConfigError {
-    /// The file could not be read.
-    Read { path: PathBuf, reason: String },
-    /// TOML syntax or type error.
-    Parse { source: String, line: Option<usize>, message: String },
-    /// A `--set` override that is not `section.key=value`.
-    BadOverride { arg: String, reason: String },
-    /// A value outside its allowed range.
-    Invalid { source: String, key: String, value: String, allowed: String },
-}
-
-impl fmt::Display for ConfigError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            ConfigError::Read { path, reason } => write!(f, "{}: {reason}", path.display()),
-            ConfigError::Parse { source, line: Some(line), message } => {
-                write!(f, "{source}:{line}: {message}")
-            }
-            ConfigError::Parse { source, line: None, message } => write!(f, "{source}: {message}"),
-            ConfigError::BadOverride { arg, reason } => write!(f, "--set {arg:?}: {reason}"),
-            ConfigError::Invalid { source, key, value, allowed } => {
-                write!(f, "{source}: {key} = {value} is not allowed (allowed: {allowed})")
-            }
-        }
-    }
-}
-
-impl std::error::Error for ConfigError {}
-
-/// Collects range checks for one section; `check` records a failure.
-pub struct Checks<'a> {
-    source: &'a str,
-    section: &'a str,
-    errors: Vec<ConfigError>,
-}
-
-impl<'a> Checks<'a> {
-    /// Checks for keys of `[section]` read from `source`.
-    pub fn new(source: &'a str, section: &'a str) -> Self {
-        Checks { source, section, errors: Vec::new() }
-    }
-
-    /// Records an error for `key` unless `ok`.
-    pub fn check(&mut self, ok: bool, key: &str, value: impl fmt::Debug, allowed: &str) {
-        if !ok {
-            self.errors.push(ConfigError::Invalid {
-                source: self.source.to_string(),
-                key: format!("{}.{key}", self.section),
-                value: format!("{value:?}"),
-                allowed: allowed.to_string(),
-            });
-        }
-    }
-
-    fn finish(self, all: &mut Vec<ConfigError>) {
-        all.extend(self.errors);
-    }
-}
-
 impl Config {
     /// Reads `path`, applies `overrides` (`section.key=value`, value in TOML syntax or a bare
     /// string), and validates the result.
@@ -225,12 +123,21 @@ impl Config {
         Config::from_toml_str(&text, &path.display().to_string(), overrides)
     }
 
-    /// Parses `text` (named `source` in errors), applies `overrides` and validates.
+    /// Parses `text` (named `source` in errors), applies `overrides` and validates, `env.id`
+    /// included: it must name a built-in env.
     pub fn from_toml_str(
         text: &str,
         source: &str,
         overrides: &[String],
     ) -> Result<Config, ConfigError> {
+        let config = Config::parse(text, source, overrides)?;
+        config.check_builtin_env(source)?;
+        Ok(config)
+    }
+
+    /// As [`Config::from_toml_str`], for a run on an env defined outside cinder: `env.id` may
+    /// be any name.
+    pub fn parse(text: &str, source: &str, overrides: &[String]) -> Result<Config, ConfigError> {
         let mut table: toml::Table =
             toml::from_str(text).map_err(|e| parse_error(source, text, &e))?;
         // Parsed straight from the text first, so that a bad key in the file gets its line.
@@ -253,20 +160,24 @@ impl Config {
         toml::to_string(self).expect("a Config always serialises")
     }
 
-    /// Checks every range; the first problem is returned.
+    /// Checks that `env.id` names a built-in env ([`crate::envs::make_many`] builds it).
+    pub fn check_builtin_env(&self, source: &str) -> Result<(), ConfigError> {
+        let mut env = Checks::new(source, "env");
+        env.check(ENV_IDS.contains(&self.env.id.as_str()), "id", &self.env.id, &ENV_IDS.join(", "));
+        env.into_result()
+    }
+
+    /// Checks every range but whether `env.id` is a built-in env; the first problem is
+    /// returned.
     pub fn validate(&self, source: &str) -> Result<(), ConfigError> {
         let mut errors = Vec::new();
 
         let mut env = Checks::new(source, "env");
-        env.check(ENV_IDS.contains(&self.env.id.as_str()), "id", &self.env.id, &ENV_IDS.join(", "));
         env.check(self.env.n_envs >= 1, "n_envs", self.env.n_envs, ">= 1");
         env.finish(&mut errors);
 
         let mut agent = Checks::new(source, "agent");
-        match &self.agent {
-            AgentConfig::A2c(c) => c.validate(&mut agent, self.env.n_envs),
-            AgentConfig::Ppo(c) => c.validate(&mut agent, self.env.n_envs),
-        }
+        self.agent.algo_config().validate(&mut agent, self.env.n_envs);
         agent.finish(&mut errors);
 
         let mut nn = Checks::new(source, "nn");

@@ -1,4 +1,10 @@
-//! The `cinder` binary: a thin shell over the library's [`cinder::cli`].
+//! The `cinder` binary: the command line ([`cli`]) over the library, with the parts only the
+//! command line uses: benchmarks, reports and plots.
+
+mod bench;
+mod cli;
+mod plot;
+mod report;
 
 use std::io::IsTerminal;
 use std::process::ExitCode;
@@ -15,7 +21,7 @@ fn main() -> ExitCode {
         .with_ansi(std::io::stderr().is_terminal())
         .with_target(false)
         .init();
-    let cli = match cinder::cli::Cli::try_parse() {
+    let cli = match cli::Cli::try_parse() {
         Ok(cli) => cli,
         // --help and --version print as clap lays them out; a usage error is one line.
         Err(e) if !e.use_stderr() => e.exit(),
@@ -26,7 +32,7 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    match cinder::cli::run(cli) {
+    match cli::run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(message) => {
             eprintln!("cinder: {message}");

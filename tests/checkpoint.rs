@@ -3,10 +3,9 @@
 //! is restored, not re-initialised).
 
 use cinder::agents::PPOConfig;
+use cinder::collector::Collector;
 use cinder::config::{AgentConfig, Config};
 use cinder::envs::{Env, Pendulum, VecEnv};
-use cinder::rollout::Collector;
-use cinder::train::build_agent;
 
 fn config() -> Config {
     let agent = AgentConfig::Ppo(PPOConfig {
@@ -22,14 +21,14 @@ fn config() -> Config {
 
 fn collector() -> Collector {
     let envs = (0..2).map(|_| Box::new(Pendulum::new()) as Box<dyn Env>).collect();
-    Collector::new(VecEnv::new(envs, 1), 11, None, None)
+    Collector::new(VecEnv::new(envs, 1), 11, None, None).unwrap()
 }
 
 #[test]
 fn saved_and_loaded_agents_act_and_learn_alike() {
     let config = config();
     let spec = Pendulum::new().spec().clone();
-    let mut agent = build_agent(&config, &spec);
+    let mut agent = config.agent.build(&spec, &config.nn, config.train.seed);
     let mut collect = collector();
     // Train a little so that weights and Adam moments are far from their initial values.
     for _ in 0..3 {
@@ -40,13 +39,7 @@ fn saved_and_loaded_agents_act_and_learn_alike() {
     std::fs::create_dir_all(&dir).unwrap();
     agent.save(&dir).unwrap();
 
-    let mut other = build_agent(
-        &Config {
-            train: cinder::config::TrainConfig { seed: 99, ..config.train.clone() },
-            ..config.clone()
-        },
-        &spec,
-    );
+    let mut other = config.agent.build(&spec, &config.nn, 99);
     let obs = [0.1f32, -0.3, 0.5, 0.9, 0.2, -1.0];
     assert_ne!(
         agent.act(&obs, true).actions,

@@ -4,7 +4,6 @@
 use cinder::config::Config;
 use cinder::envs::{Env, EnvError, EnvSpec, Step, VecEnv, check_action};
 use cinder::eval::evaluate;
-use cinder::train::build_agent;
 
 /// A 1-D env whose episodes never terminate or truncate on their own.
 struct Endless {
@@ -46,7 +45,7 @@ fn evaluation_stops_at_the_time_limit() {
     };
     let envs = (0..3).map(|_| Box::new(Endless { spec: spec.clone(), x: 0.0 }) as Box<dyn Env>);
     let mut venv = VecEnv::new(envs.collect(), 1);
-    let mut agent = build_agent(&Config::default(), &spec);
+    let mut agent = Config::default().agent.build(&spec, &Config::default().nn, 0);
     let result = evaluate(agent.as_mut(), &mut venv, None, 0).unwrap();
     assert_eq!(result.lengths, vec![7, 7, 7]);
     assert_eq!(result.returns, vec![7.0, 7.0, 7.0]);

@@ -8,10 +8,10 @@ use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 use cinder::checkpoint::Checkpoint;
+use cinder::collector::Collector;
 use cinder::envs::{Env, Pendulum, Walker2d, Walker2dModel};
 use cinder::logger::tensorboard::read_scalars;
-use cinder::rollout::Collector;
-use cinder::train::{build_agent, build_venv};
+use cinder::train::build_venv;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -190,7 +190,7 @@ fn assert_same_checkpoint(a: &Path, b: &Path) {
     let venv = build_venv(&config, config.env.n_envs).unwrap();
     let spec = venv.spec().clone();
     let load = |dir: &Path| {
-        let mut agent = build_agent(&config, &spec);
+        let mut agent = config.agent.build(&spec, &config.nn, config.train.seed);
         agent.load(dir).unwrap();
         agent
     };
@@ -198,7 +198,7 @@ fn assert_same_checkpoint(a: &Path, b: &Path) {
     let obs: Vec<f32> = (0..3 * spec.obs_dim).map(|i| (i as f32 * 0.37).sin()).collect();
     assert_eq!(agent_a.act(&obs, true), agent_b.act(&obs, true), "{}", b.display());
     assert_eq!(agent_a.act(&obs, false), agent_b.act(&obs, false), "{}", b.display());
-    let mut collector = Collector::new(venv, 5, None, None);
+    let mut collector = Collector::new(venv, 5, None, None).unwrap();
     let (rollout, _) = collector.collect(agent_a.as_mut(), config.agent.n_steps()).unwrap();
     let (update_a, update_b) =
         (agent_a.learn(&rollout, 0.5).unwrap(), agent_b.learn(&rollout, 0.5).unwrap());

@@ -13,15 +13,20 @@
 
 use serde::{Deserialize, Serialize};
 
+use std::path::Path;
+
+use burn::tensor::Tensor;
+
+use super::core::{check_common, loss_stats, scheduled_lr, standardize};
 use super::{
-    Agent, AgentCore, AgentError, OptimizerKind, OptimizerSettings, UpdateStats, check_common,
-    loss_stats, scheduled_lr, standardize,
+    Agent, AgentCore, AgentError, AgentSeeds, AlgoConfig, OptimizerKind, OptimizerSettings,
+    PolicyStep, UpdateStats,
 };
-use crate::config::Checks;
+use crate::buffer::Rollout;
+use crate::checks::Checks;
 use crate::envs::EnvSpec;
 use crate::gae::{Advantages, gae};
 use crate::nn::NetConfig;
-use crate::rollout::Rollout;
 
 /// `[agent]` with `algo = "a2c"`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -71,9 +76,24 @@ impl Default for A2CConfig {
     }
 }
 
-impl A2CConfig {
-    /// Range checks (keys of `[agent]`).
-    pub fn validate(&self, checks: &mut Checks<'_>, _n_envs: usize) {
+impl AlgoConfig for A2CConfig {
+    fn algo(&self) -> &'static str {
+        "a2c"
+    }
+
+    fn gamma(&self) -> f64 {
+        self.gamma
+    }
+
+    fn n_steps(&self) -> usize {
+        self.n_steps
+    }
+
+    fn build(&self, spec: &EnvSpec, net: &NetConfig, seeds: AgentSeeds) -> Box<dyn Agent> {
+        Box::new(A2CAgent::new(spec, self.clone(), net, seeds))
+    }
+
+    fn validate(&self, checks: &mut Checks<'_>, _n_envs: usize) {
         check_common(
             checks,
             self.gamma,
@@ -95,30 +115,62 @@ pub struct A2CAgent {
 
 impl A2CAgent {
     /// A fresh agent for an env of `spec`.
-    pub fn new(
-        spec: &EnvSpec,
-        config: A2CConfig,
-        net: &NetConfig,
-        init_seed: u64,
-        policy_seed: u64,
-    ) -> Self {
+    pub fn new(spec: &EnvSpec, config: A2CConfig, net: &NetConfig, seeds: AgentSeeds) -> Self {
         let settings = OptimizerSettings {
             kind: config.optimizer,
             eps: config.optimizer_eps,
             max_grad_norm: config.max_grad_norm,
         };
-        let core = AgentCore::new(spec, net, settings, init_seed, policy_seed);
+        let core = AgentCore::new(spec, net, settings, seeds.init, seeds.policy);
         A2CAgent { core, config }
     }
 }
 
+/// A2C's loss from the policy's log π(a_t|s_t) `[n]`, its entropy H[π] `[1]` and V(s_t) `[n]`
+/// on the batch, the advantages δ_t and the value targets `[n]`: (L_actor, L_critic, L).
+pub fn a2c_loss(
+    log_prob: Tensor<1>,
+    entropy: Tensor<1>,
+    value: Tensor<1>,
+    advantage: Tensor<1>,
+    target: Tensor<1>,
+    vf_coef: f64,
+    ent_coef: f64,
+) -> (Tensor<1>, Tensor<1>, Tensor<1>) {
+    let actor_loss = (log_prob * advantage).mean().neg();
+    let critic_loss = (target - value).square().mean();
+    let loss =
+        actor_loss.clone() + critic_loss.clone().mul_scalar(vf_coef) - entropy.mul_scalar(ent_coef);
+    (actor_loss, critic_loss, loss)
+}
+
 impl Agent for A2CAgent {
-    fn core(&self) -> &AgentCore {
-        &self.core
+    fn name(&self) -> &str {
+        "a2c"
     }
 
-    fn core_mut(&mut self) -> &mut AgentCore {
-        &mut self.core
+    fn n_steps(&self) -> usize {
+        self.config.n_steps
+    }
+
+    fn gamma(&self) -> f64 {
+        self.config.gamma
+    }
+
+    fn act(&mut self, obs: &[f32], deterministic: bool) -> PolicyStep {
+        self.core.act(obs, deterministic)
+    }
+
+    fn values(&mut self, obs: &[f32]) -> Vec<f32> {
+        self.core.values(obs)
+    }
+
+    fn save(&self, dir: &Path) -> Result<(), AgentError> {
+        self.core.save(dir)
+    }
+
+    fn load(&mut self, dir: &Path) -> Result<(), AgentError> {
+        self.core.load(dir)
     }
 
     fn learn(&mut self, rollout: &Rollout, progress: f64) -> Result<UpdateStats, AgentError> {
@@ -138,10 +190,8 @@ impl Agent for A2CAgent {
         let target = core.tensor1(returns);
 
         let (log_prob, entropy, value) = core.model().evaluate(obs, actions);
-        let actor_loss = (log_prob * delta).mean().neg();
-        let critic_loss = (target - value).square().mean();
-        let loss = actor_loss.clone() + critic_loss.clone().mul_scalar(c.vf_coef)
-            - entropy.clone().mul_scalar(c.ent_coef);
+        let (actor_loss, critic_loss, loss) =
+            a2c_loss(log_prob, entropy.clone(), value, delta, target, c.vf_coef, c.ent_coef);
 
         let lr = scheduled_lr(c.lr, c.anneal_lr, progress);
         let stats = loss_stats(&actor_loss, &critic_loss, &entropy)?;
@@ -150,5 +200,47 @@ impl Agent for A2CAgent {
         let mut values = stats;
         values.extend([("grad_norm", grad_norm), ("lr", lr)]);
         Ok(UpdateStats { values })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use burn::tensor::{Device, TensorData};
+
+    use super::*;
+
+    fn t(values: &[f32], device: &Device) -> Tensor<1> {
+        Tensor::from_data(TensorData::new(values.to_vec(), [values.len()]), device)
+    }
+
+    #[test]
+    fn loss_matches_hand_computation_and_the_advantage_gets_no_gradient() {
+        let device = Device::flex().autodiff();
+        let log_prob = t(&[-1.0, -2.0], &device).require_grad();
+        let value = t(&[0.5, -0.5], &device).require_grad();
+        let advantage = t(&[2.0, -1.0], &device).require_grad();
+        let (actor, critic, loss) = a2c_loss(
+            log_prob.clone(),
+            t(&[1.5], &device),
+            value.clone(),
+            advantage.clone().detach(),
+            t(&[1.0, 1.0], &device),
+            0.5,
+            0.1,
+        );
+        let read = |t: Tensor<1>| t.into_scalar::<f32>() as f64;
+        // L_actor = −mean(log π · δ) = −(−2 + 2) / 2 = 0; L_critic = (0.25 + 2.25) / 2.
+        assert!(read(actor).abs() < 1e-6);
+        assert!((read(critic) - 1.25).abs() < 1e-6);
+        assert!((read(loss.clone()) - (0.625 - 0.15)).abs() < 1e-6);
+        let grads = loss.backward();
+        let host = |t: Tensor<1>| t.into_data().try_into_vec::<f32>().unwrap();
+        // ∂L/∂log π = −δ / n; ∂L/∂V = vf_coef · 2(V − R) / n.
+        let close = |got: Vec<f32>, want: [f32; 2]| {
+            assert!(got.iter().zip(want).all(|(g, w)| (g - w).abs() < 1e-6), "{got:?} vs {want:?}")
+        };
+        close(host(log_prob.grad(&grads).unwrap()), [-1.0, 0.5]);
+        close(host(value.grad(&grads).unwrap()), [-0.25, -0.75]);
+        assert!(advantage.grad(&grads).is_none(), "δ is a constant of the actor loss");
     }
 }

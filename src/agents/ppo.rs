@@ -10,20 +10,22 @@
 
 use std::path::Path;
 
+use burn::tensor::Tensor;
 use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use super::core::{check_common, load_json, loss_stats, save_json, scheduled_lr, standardize};
 use super::{
-    Agent, AgentCore, AgentError, OptimizerKind, OptimizerSettings, UpdateStats, check_common,
-    load_json, loss_stats, save_json, scheduled_lr, standardize,
+    Agent, AgentCore, AgentError, AgentSeeds, AlgoConfig, OptimizerKind, OptimizerSettings,
+    PolicyStep, UpdateStats,
 };
-use crate::config::Checks;
+use crate::buffer::Rollout;
+use crate::checks::Checks;
 use crate::envs::EnvSpec;
 use crate::gae::{Advantages, gae};
 use crate::nn::NetConfig;
-use crate::rollout::Rollout;
 
 /// `[agent]` with `algo = "ppo"`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -85,9 +87,24 @@ impl Default for PPOConfig {
     }
 }
 
-impl PPOConfig {
-    /// Range checks (keys of `[agent]`).
-    pub fn validate(&self, checks: &mut Checks<'_>, n_envs: usize) {
+impl AlgoConfig for PPOConfig {
+    fn algo(&self) -> &'static str {
+        "ppo"
+    }
+
+    fn gamma(&self) -> f64 {
+        self.gamma
+    }
+
+    fn n_steps(&self) -> usize {
+        self.n_steps
+    }
+
+    fn build(&self, spec: &EnvSpec, net: &NetConfig, seeds: AgentSeeds) -> Box<dyn Agent> {
+        Box::new(PPOAgent::new(spec, self.clone(), net, seeds))
+    }
+
+    fn validate(&self, checks: &mut Checks<'_>, n_envs: usize) {
         check_common(
             checks,
             self.gamma,
@@ -139,22 +156,15 @@ pub struct PPOAgent {
 }
 
 impl PPOAgent {
-    /// A fresh agent for an env of `spec`; minibatches are shuffled from `shuffle_seed`.
-    pub fn new(
-        spec: &EnvSpec,
-        config: PPOConfig,
-        net: &NetConfig,
-        init_seed: u64,
-        policy_seed: u64,
-        shuffle_seed: u64,
-    ) -> Self {
+    /// A fresh agent for an env of `spec`.
+    pub fn new(spec: &EnvSpec, config: PPOConfig, net: &NetConfig, seeds: AgentSeeds) -> Self {
         let settings = OptimizerSettings {
             kind: OptimizerKind::Adam,
             eps: config.adam_eps,
             max_grad_norm: config.max_grad_norm,
         };
-        let core = AgentCore::new(spec, net, settings, init_seed, policy_seed);
-        PPOAgent { core, config, shuffle_rng: ChaCha8Rng::seed_from_u64(shuffle_seed) }
+        let core = AgentCore::new(spec, net, settings, seeds.init, seeds.policy);
+        PPOAgent { core, config, shuffle_rng: ChaCha8Rng::seed_from_u64(seeds.shuffle) }
     }
 }
 
@@ -175,13 +185,81 @@ fn explained_variance(values: &[f32], returns: &[f32]) -> f64 {
     if var_r == 0.0 { f64::NAN } else { 1.0 - var_res / var_r }
 }
 
+/// One minibatch's PPO loss and what it says about the update.
+pub struct PpoLoss {
+    /// −L^CLIP.
+    pub actor_loss: Tensor<1>,
+    /// L^VF.
+    pub critic_loss: Tensor<1>,
+    /// L = −L^CLIP + vf_coef·L^VF − ent_coef·H.
+    pub loss: Tensor<1>,
+    /// Schulman's k3 estimate of KL(π_old ‖ π_θ), mean of (ρ − 1) − log ρ.
+    pub approx_kl: f64,
+    /// The share of ratios outside [1 − ε, 1 + ε].
+    pub clip_fraction: f64,
+}
+
+/// The PPO loss of one minibatch (eqs. 7 and 9 of the paper): the new log π_θ(a|s) `[n]`,
+/// entropy H[π_θ] `[1]` and V_θ(s) `[n]`, against the rollout's log π_old, V_old, returns R
+/// and advantages Â (`[n]`, already normalised if that is on).
+#[allow(clippy::too_many_arguments)]
+pub fn ppo_loss(
+    log_prob: Tensor<1>,
+    entropy: Tensor<1>,
+    value: Tensor<1>,
+    old_log_prob: Tensor<1>,
+    old_value: Tensor<1>,
+    ret: Tensor<1>,
+    adv: Tensor<1>,
+    c: &PPOConfig,
+) -> PpoLoss {
+    // ρ = exp(log π_θ − log π_old)
+    let log_ratio = log_prob - old_log_prob;
+    let ratio = log_ratio.clone().exp();
+    // L^CLIP = mean(min(ρ·Â, clip(ρ, 1−ε, 1+ε)·Â))
+    let surr1 = ratio.clone() * adv.clone();
+    let surr2 = ratio.clone().clamp(1.0 - c.clip_range, 1.0 + c.clip_range) * adv;
+    let actor_loss = surr1.min_pair(surr2).mean().neg();
+    // L^VF, optionally with the prediction clipped to V_old ± ε_vf (max of both).
+    let critic_loss = match c.clip_range_vf {
+        None => (value - ret).square().mean(),
+        Some(eps_vf) => {
+            let clipped = old_value.clone() + (value.clone() - old_value).clamp(-eps_vf, eps_vf);
+            let unclipped_loss = (value - ret.clone()).square();
+            let clipped_loss = (clipped - ret).square();
+            unclipped_loss.max_pair(clipped_loss).mean()
+        }
+    };
+    let loss = actor_loss.clone() + critic_loss.clone().mul_scalar(c.vf_coef)
+        - entropy.mul_scalar(c.ent_coef);
+
+    // Diagnostics, detached so that they add no graph nodes.
+    let (ratio, log_ratio) = (ratio.detach(), log_ratio.detach());
+    let approx_kl = ((ratio.clone() - 1.0) - log_ratio).mean().into_scalar::<f32>() as f64;
+    let clip_fraction =
+        (ratio - 1.0).abs().greater_elem(c.clip_range).float().mean().into_scalar::<f32>() as f64;
+    PpoLoss { actor_loss, critic_loss, loss, approx_kl, clip_fraction }
+}
+
 impl Agent for PPOAgent {
-    fn core(&self) -> &AgentCore {
-        &self.core
+    fn name(&self) -> &str {
+        "ppo"
     }
 
-    fn core_mut(&mut self) -> &mut AgentCore {
-        &mut self.core
+    fn n_steps(&self) -> usize {
+        self.config.n_steps
+    }
+
+    fn gamma(&self) -> f64 {
+        self.config.gamma
+    }
+
+    fn act(&mut self, obs: &[f32], deterministic: bool) -> PolicyStep {
+        self.core.act(obs, deterministic)
+    }
+
+    fn values(&mut self, obs: &[f32]) -> Vec<f32> {
+        self.core.values(obs)
     }
 
     fn save(&self, dir: &Path) -> Result<(), AgentError> {
@@ -200,95 +278,35 @@ impl Agent for PPOAgent {
         let Advantages { advantages, returns } =
             gae(rollout.gae_input(), c.gamma as f32, c.gae_lambda as f32);
         let lr = scheduled_lr(c.lr, c.anneal_lr, progress);
-        let (obs_dim, act_dim) = (rollout.obs_dim, rollout.act_dim);
 
         let mut order: Vec<usize> = (0..rollout.len()).collect();
-        let mut sums = [0.0f64; 6]; // actor, critic, entropy, approx_kl, clip_frac, grad_norm
-        let mut minibatches = 0usize;
+        let mut sums = MinibatchStats::default();
         let mut epochs_run = 0usize;
-        'epochs: for _ in 0..c.n_epochs {
+        for _ in 0..c.n_epochs {
             epochs_run += 1;
             order.shuffle(&mut self.shuffle_rng);
-            let mut epoch_kl = 0.0;
-            let mut epoch_minibatches = 0usize;
+            let mut epoch = MinibatchStats::default();
             for idx in order.chunks(c.minibatch_size) {
-                let core = &self.core;
-                let obs = core.tensor2(gather(&rollout.obs, obs_dim, idx), obs_dim);
-                let actions = core.tensor2(gather(&rollout.actions, act_dim, idx), act_dim);
-                let old_log_prob = core.tensor1(gather(&rollout.log_probs, 1, idx));
-                let old_value = core.tensor1(gather(&rollout.values, 1, idx));
-                let ret = core.tensor1(gather(&returns, 1, idx));
-                let mut adv = gather(&advantages, 1, idx);
-                if c.normalize_advantage {
-                    standardize(&mut adv);
-                }
-                let adv = core.tensor1(adv);
-
-                let (log_prob, entropy, value) = core.model().evaluate(obs, actions);
-                // ρ = exp(log π_θ − log π_old)
-                let log_ratio = log_prob - old_log_prob;
-                let ratio = log_ratio.clone().exp();
-                // L^CLIP = mean(min(ρ·Â, clip(ρ, 1−ε, 1+ε)·Â))
-                let surr1 = ratio.clone() * adv.clone();
-                let surr2 = ratio.clone().clamp(1.0 - c.clip_range, 1.0 + c.clip_range) * adv;
-                let actor_loss = surr1.min_pair(surr2).mean().neg();
-                // L^VF, optionally with the prediction clipped to V_old ± ε_vf (max of both).
-                let critic_loss = match c.clip_range_vf {
-                    None => (value - ret).square().mean(),
-                    Some(eps_vf) => {
-                        let clipped =
-                            old_value.clone() + (value.clone() - old_value).clamp(-eps_vf, eps_vf);
-                        let unclipped_loss = (value - ret.clone()).square();
-                        let clipped_loss = (clipped - ret).square();
-                        unclipped_loss.max_pair(clipped_loss).mean()
-                    }
-                };
-                let loss = actor_loss.clone() + critic_loss.clone().mul_scalar(c.vf_coef)
-                    - entropy.clone().mul_scalar(c.ent_coef);
-
-                // Diagnostics: approx KL (Schulman's k3 estimator, as CleanRL) and the share
-                // of ratios outside the clip range; detached, so that they add no graph nodes.
-                let (ratio, log_ratio) = (ratio.detach(), log_ratio.detach());
-                let approx_kl =
-                    ((ratio.clone() - 1.0) - log_ratio).mean().into_scalar::<f32>() as f64;
-                let clip_frac = (ratio - 1.0)
-                    .abs()
-                    .greater_elem(c.clip_range)
-                    .float()
-                    .mean()
-                    .into_scalar::<f32>() as f64;
-                let losses = loss_stats(&actor_loss, &critic_loss, &entropy)?;
-                let grad_norm = self.core.step(loss, lr)?;
-
-                for (k, v) in losses
-                    .iter()
-                    .map(|(_, v)| *v)
-                    .chain([approx_kl, clip_frac, grad_norm])
-                    .enumerate()
-                {
-                    sums[k] += v;
-                }
-                minibatches += 1;
-                epoch_kl += approx_kl;
-                epoch_minibatches += 1;
+                let batch = Minibatch { rollout, advantages: &advantages, returns: &returns, idx };
+                let stats = self.minibatch_step(&batch, lr)?;
+                sums.add(&stats);
+                epoch.add(&stats);
             }
-            if let Some(target) = c.target_kl
-                && epoch_kl / epoch_minibatches as f64 > target
-            {
-                break 'epochs;
+            if c.target_kl.is_some_and(|target| epoch.mean().approx_kl > target) {
+                break;
             }
         }
         self.core.sync_inference()?;
 
-        let mean = |k: usize| sums[k] / minibatches as f64;
+        let mean = sums.mean();
         Ok(UpdateStats {
             values: vec![
-                ("actor_loss", mean(0)),
-                ("critic_loss", mean(1)),
-                ("entropy", mean(2)),
-                ("approx_kl", mean(3)),
-                ("clip_fraction", mean(4)),
-                ("grad_norm", mean(5)),
+                ("actor_loss", mean.actor_loss),
+                ("critic_loss", mean.critic_loss),
+                ("entropy", mean.entropy),
+                ("approx_kl", mean.approx_kl),
+                ("clip_fraction", mean.clip_fraction),
+                ("grad_norm", mean.grad_norm),
                 ("explained_variance", explained_variance(&rollout.values, &returns)),
                 ("epochs", epochs_run as f64),
                 ("lr", lr),
@@ -297,9 +315,175 @@ impl Agent for PPOAgent {
     }
 }
 
+/// The rows `idx` of a rollout and its advantages and returns.
+struct Minibatch<'a> {
+    rollout: &'a Rollout,
+    advantages: &'a [f32],
+    returns: &'a [f32],
+    idx: &'a [usize],
+}
+
+/// Sums (or means) of one or more minibatches' diagnostics (summed in minibatch order).
+#[derive(Debug, Clone, Copy, Default)]
+struct MinibatchStats {
+    actor_loss: f64,
+    critic_loss: f64,
+    entropy: f64,
+    approx_kl: f64,
+    clip_fraction: f64,
+    grad_norm: f64,
+    minibatches: usize,
+}
+
+impl MinibatchStats {
+    fn add(&mut self, other: &MinibatchStats) {
+        self.actor_loss += other.actor_loss;
+        self.critic_loss += other.critic_loss;
+        self.entropy += other.entropy;
+        self.approx_kl += other.approx_kl;
+        self.clip_fraction += other.clip_fraction;
+        self.grad_norm += other.grad_norm;
+        self.minibatches += other.minibatches;
+    }
+
+    fn mean(&self) -> MinibatchStats {
+        let n = self.minibatches as f64;
+        MinibatchStats {
+            actor_loss: self.actor_loss / n,
+            critic_loss: self.critic_loss / n,
+            entropy: self.entropy / n,
+            approx_kl: self.approx_kl / n,
+            clip_fraction: self.clip_fraction / n,
+            grad_norm: self.grad_norm / n,
+            minibatches: 1,
+        }
+    }
+}
+
+impl PPOAgent {
+    /// One gradient step on a minibatch.
+    fn minibatch_step(&mut self, b: &Minibatch<'_>, lr: f64) -> Result<MinibatchStats, AgentError> {
+        let (c, core, r) = (&self.config, &self.core, b.rollout);
+        let (obs_dim, act_dim) = (r.obs_dim, r.act_dim);
+        let obs = core.tensor2(gather(&r.obs, obs_dim, b.idx), obs_dim);
+        let actions = core.tensor2(gather(&r.actions, act_dim, b.idx), act_dim);
+        let old_log_prob = core.tensor1(gather(&r.log_probs, 1, b.idx));
+        let old_value = core.tensor1(gather(&r.values, 1, b.idx));
+        let ret = core.tensor1(gather(b.returns, 1, b.idx));
+        let mut adv = gather(b.advantages, 1, b.idx);
+        if c.normalize_advantage {
+            standardize(&mut adv);
+        }
+        let adv = core.tensor1(adv);
+
+        let (log_prob, entropy, value) = core.model().evaluate(obs, actions);
+        let PpoLoss { actor_loss, critic_loss, loss, approx_kl, clip_fraction } =
+            ppo_loss(log_prob, entropy.clone(), value, old_log_prob, old_value, ret, adv, c);
+        let losses = loss_stats(&actor_loss, &critic_loss, &entropy)?;
+        let grad_norm = self.core.step(loss, lr)?;
+        Ok(MinibatchStats {
+            actor_loss: losses[0].1,
+            critic_loss: losses[1].1,
+            entropy: losses[2].1,
+            approx_kl,
+            clip_fraction,
+            grad_norm,
+            minibatches: 1,
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
+    use burn::tensor::{Device, TensorData};
+
     use super::*;
+
+    fn t(values: &[f64], device: &Device) -> Tensor<1> {
+        let data: Vec<f32> = values.iter().map(|&v| v as f32).collect();
+        Tensor::from_data(TensorData::new(data, [values.len()]), device)
+    }
+
+    fn host(t: Tensor<1>) -> Vec<f64> {
+        t.into_data().try_into_vec::<f32>().unwrap().into_iter().map(f64::from).collect()
+    }
+
+    /// Ratios inside and outside [1 − ε, 1 + ε] with both signs of advantage, against the
+    /// clipped surrogate by hand, and its gradient with respect to log π_θ: ρ·Â / n where the
+    /// unclipped term is the minimum, 0 where the clip is active.
+    #[test]
+    fn clipped_surrogate_matches_hand_computation() {
+        let device = Device::flex().autodiff();
+        let c = PPOConfig { clip_range: 0.2, vf_coef: 0.0, ent_coef: 0.0, ..PPOConfig::default() };
+        // ρ = 0.5, 0.9, 1.1, 1.5 with Â = +1 and −1 each.
+        let ratios = [0.5, 0.9, 1.1, 1.5, 0.5, 0.9, 1.1, 1.5];
+        let adv = [1.0, 1.0, 1.0, 1.0, -1.0, -1.0, -1.0, -1.0];
+        let old_lp = [-1.0; 8];
+        let new_lp: Vec<f64> = ratios.iter().map(|r: &f64| -1.0 + r.ln()).collect();
+        let log_prob = t(&new_lp, &device).require_grad();
+        let zeros = t(&[0.0; 8], &device);
+        let out = ppo_loss(
+            log_prob.clone(),
+            t(&[0.0], &device),
+            zeros.clone(),
+            t(&old_lp, &device),
+            zeros.clone(),
+            zeros,
+            t(&adv, &device),
+            &c,
+        );
+        // min(ρÂ, clip(ρ)Â): Â > 0: 0.5, 0.9, 1.1, 1.2; Â < 0: −0.8, −0.9, −1.1, −1.5.
+        let surrogate = [0.5, 0.9, 1.1, 1.2, -0.8, -0.9, -1.1, -1.5];
+        let want = -surrogate.iter().sum::<f64>() / 8.0;
+        let got = host(out.actor_loss)[0];
+        assert!((got - want).abs() < 1e-6, "actor loss {got}, by hand {want}");
+        // Clipped (zero gradient): ρ = 1.5 with Â > 0 and ρ = 0.5 with Â < 0.
+        let clipped = [false, false, false, true, true, false, false, false];
+        let grads = out.loss.backward();
+        let grad = host(log_prob.grad(&grads).unwrap());
+        for i in 0..8 {
+            // d(−ρÂ/n)/d log π = −ρÂ/n.
+            let want = if clipped[i] { 0.0 } else { -ratios[i] * adv[i] / 8.0 };
+            assert!((grad[i] - want).abs() < 1e-6, "grad[{i}] = {}, want {want}", grad[i]);
+        }
+        assert!((out.clip_fraction - 4.0 / 8.0).abs() < 1e-9, "{}", out.clip_fraction);
+        // k3: mean((ρ − 1) − log ρ).
+        let kl = ratios.iter().map(|r| (r - 1.0) - r.ln()).sum::<f64>() / 8.0;
+        assert!((out.approx_kl - kl).abs() < 1e-6, "{} vs {kl}", out.approx_kl);
+    }
+
+    #[test]
+    fn value_loss_and_entropy_term_match_hand_computation() {
+        let device = Device::flex();
+        let value = [1.0, 2.0, -1.0];
+        let old_value = [0.5, 2.5, -1.0];
+        let ret = [2.0, 1.0, 0.0];
+        let zeros = [0.0; 3];
+        let loss = |c: &PPOConfig| {
+            ppo_loss(
+                t(&zeros, &device),
+                t(&[0.7], &device),
+                t(&value, &device),
+                t(&zeros, &device),
+                t(&old_value, &device),
+                t(&ret, &device),
+                t(&zeros, &device),
+                c,
+            )
+        };
+        let c = PPOConfig { vf_coef: 0.5, ent_coef: 0.01, ..PPOConfig::default() };
+        let out = loss(&c);
+        // L^VF = mean((V − R)²) = (1 + 1 + 1) / 3; Â = 0 so L^CLIP = 0.
+        assert!((host(out.critic_loss)[0] - 1.0).abs() < 1e-6);
+        // L = 0 + 0.5·1 − 0.01·0.7
+        assert!((host(out.loss)[0] - (0.5 - 0.007)).abs() < 1e-6);
+
+        // Clipped around V_old ± 0.2: V_clip = 0.7, 2.3, −1.0; max of the squared errors:
+        // max(1, 1.69), max(1, 1.69), max(1, 1) → mean 4.38 / 3.
+        let c = PPOConfig { clip_range_vf: Some(0.2), ..c };
+        let got = host(loss(&c).critic_loss)[0];
+        assert!((got - 4.38 / 3.0).abs() < 1e-5, "clipped value loss {got}");
+    }
 
     #[test]
     fn explained_variance_of_perfect_and_useless_critics() {

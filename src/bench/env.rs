@@ -15,7 +15,7 @@ use mujoco_rs::prelude::{MjData, MjModel};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::envs::{Env, EnvError, VecEnv, Walker2d, Walker2dModel};
+use cinder::envs::{Env, EnvError, VecEnv, Walker2d, Walker2dModel};
 
 /// `mj_step` calls per Walker2d-v4 step.
 const FRAME_SKIP: usize = Walker2d::FRAME_SKIP;

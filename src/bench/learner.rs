@@ -5,10 +5,10 @@
 use std::fmt;
 use std::time::Instant;
 
-use crate::agents::{Agent, PPOAgent, PPOConfig};
-use crate::envs::{Env, EnvError, EnvSpec, Walker2d, Walker2dModel};
-use crate::nn::NetConfig;
-use crate::rollout::Rollout;
+use cinder::Rollout;
+use cinder::agents::{Agent, AgentSeeds, PPOAgent, PPOConfig};
+use cinder::envs::{Env, EnvError, EnvSpec, Walker2d, Walker2dModel};
+use cinder::nn::NetConfig;
 
 /// What [`learner_bench`] measured (fastest of several rounds, µs).
 #[derive(Debug, Clone, PartialEq)]
@@ -55,7 +55,12 @@ pub fn learner_bench(rounds: usize) -> Result<LearnerBenchReport, EnvError> {
     let spec = Walker2d::new(&Walker2dModel::load_default()?).spec().clone();
     let config =
         PPOConfig { n_steps: 2048, n_epochs: 1, minibatch_size: 64, ..PPOConfig::default() };
-    let mut agent = PPOAgent::new(&spec, config, &NetConfig::default(), 1, 2, 3);
+    let mut agent = PPOAgent::new(
+        &spec,
+        config,
+        &NetConfig::default(),
+        AgentSeeds { init: 1, policy: 2, shuffle: 3 },
+    );
     let rounds = rounds.max(1);
 
     let mut inference_us = Vec::new();

@@ -8,6 +8,6 @@ mod env;
 mod learner;
 mod train;
 
-pub use env::{EnvBenchOptions, EnvBenchReport, VecEnvThroughput, env_bench};
-pub use learner::{LearnerBenchReport, learner_bench};
-pub use train::{TrainBenchReport, train_bench};
+pub use env::{EnvBenchOptions, env_bench};
+pub use learner::learner_bench;
+pub use train::train_bench;

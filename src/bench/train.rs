@@ -4,8 +4,8 @@
 use std::fmt;
 use std::path::Path;
 
-use crate::config::Config;
-use crate::train::{Summary, TrainOptions, train};
+use cinder::config::Config;
+use cinder::train::{Summary, TrainOptions, train};
 
 /// What [`train_bench`] measured.
 #[derive(Debug, Clone)]

@@ -97,7 +97,7 @@ impl Walker2dModel {
     }
 
     /// A new handle on the shared model, for an `MjData` of its own.
-    pub(crate) fn shared(&self) -> Arc<MjModel> {
+    pub fn shared(&self) -> Arc<MjModel> {
         Arc::clone(&self.model)
     }
 }
@@ -242,7 +242,7 @@ impl Walker2d {
     }
 
     /// Walker2d-v4's health test on a qpos: torso height and angle inside their open ranges.
-    pub(crate) fn is_healthy(qpos: &[f64]) -> bool {
+    pub fn is_healthy(qpos: &[f64]) -> bool {
         let (z, angle) = (qpos[1], qpos[2]);
         HEALTHY_Z.0 < z && z < HEALTHY_Z.1 && HEALTHY_ANGLE.0 < angle && angle < HEALTHY_ANGLE.1
     }

@@ -1,5 +1,6 @@
 //! A TensorBoard event-file writer for scalars (the `tfevents` format that `tensorboard` and
-//! `wandb sync --sync-tensorboard` read), written by hand: each record is
+//! `wandb sync --sync-tensorboard` read). Written here because the maintained writers
+//! (`tensorboard-rs` and kin) need protoc or pull in a protobuf stack for three message types: each record is
 //! `u64 length | u32 masked_crc32c(length) | data | u32 masked_crc32c(data)`, and each data
 //! block an `Event` protocol buffer (wall_time = 1, step = 2, file_version = 3, summary = 5;
 //! `Summary.value` = 1; `Value.tag` = 1, `Value.simple_value` = 2).
@@ -9,33 +10,9 @@ use std::io::{self, BufWriter, Read, Write};
 use std::path::{Path, PathBuf};
 use std::time::{SystemTime, UNIX_EPOCH};
 
-/// CRC-32C (Castagnoli), reflected polynomial 0x82F63B78.
-pub fn crc32c(data: &[u8]) -> u32 {
-    const TABLE: [u32; 256] = {
-        let mut table = [0u32; 256];
-        let mut i = 0;
-        while i < 256 {
-            let mut crc = i as u32;
-            let mut k = 0;
-            while k < 8 {
-                crc = if crc & 1 != 0 { (crc >> 1) ^ 0x82F6_3B78 } else { crc >> 1 };
-                k += 1;
-            }
-            table[i] = crc;
-            i += 1;
-        }
-        table
-    };
-    let mut crc = !0u32;
-    for &b in data {
-        crc = TABLE[((crc ^ b as u32) & 0xff) as usize] ^ (crc >> 8);
-    }
-    !crc
-}
-
 /// The CRC TensorFlow's record format stores: rotated right by 15 plus a constant.
 pub fn masked_crc32c(data: &[u8]) -> u32 {
-    crc32c(data).rotate_right(15).wrapping_add(0xa282_ead8)
+    crc32c::crc32c(data).rotate_right(15).wrapping_add(0xa282_ead8)
 }
 
 fn varint(mut v: u64, out: &mut Vec<u8>) {
@@ -253,8 +230,8 @@ mod tests {
     #[test]
     fn crc32c_matches_the_standard_check_value() {
         // The CRC-32C check value of "123456789" (RFC 3720, appendix B.4).
-        assert_eq!(crc32c(b"123456789"), 0xE306_9283);
-        assert_eq!(crc32c(&[0u8; 32]), 0x8A91_36AA);
+        assert_eq!(crc32c::crc32c(b"123456789"), 0xE306_9283);
+        assert_eq!(crc32c::crc32c(&[0u8; 32]), 0x8A91_36AA);
     }
 
     #[test]

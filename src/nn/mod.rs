@@ -17,7 +17,7 @@ pub use mlp::{Activation, Mlp, MlpConfig};
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::Checks;
+use crate::checks::Checks;
 
 /// `[nn]`: the actor and critic networks (separate, no shared trunk).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -5,15 +5,19 @@
 //! Written into a temporary folder and renamed into place, so a reader never sees half a
 //! checkpoint.
 
+mod resume;
+
+pub use resume::{EvalPoint, LoopState, ResumeState, TimeBreakdown};
+
 use std::fmt;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
 use crate::agents::{Agent, AgentError};
-use crate::config::Config;
+use crate::config::{Config, ConfigError};
+use crate::envs::EnvSpec;
 use crate::normalize::{ObsNormalizer, RewardScaler};
-use crate::train::ResumeState;
 
 /// Format version of the folder layout.
 pub const FORMAT: u32 = 1;
@@ -54,25 +58,56 @@ pub struct Normalizers {
 }
 
 /// Why a checkpoint could not be written or read.
-#[derive(Debug, Clone, PartialEq)]
-pub struct CheckpointError(pub String);
+#[derive(Debug)]
+pub enum CheckpointError {
+    /// A file or folder could not be read or written.
+    Io { path: PathBuf, source: std::io::Error },
+    /// A file is there but does not say what a checkpoint must (bad JSON, wrong format,
+    /// normalisers that do not fit the config).
+    Invalid { path: PathBuf, reason: String },
+    /// Its `config.toml` is not a valid config.
+    Config(ConfigError),
+    /// The agent could not save or load its part.
+    Agent(AgentError),
+    /// The checkpoint does not fit what it is used with (another env or algorithm).
+    Mismatch(String),
+}
 
 impl fmt::Display for CheckpointError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.0)
+        match self {
+            CheckpointError::Io { path, source } => write!(f, "{}: {source}", path.display()),
+            CheckpointError::Invalid { path, reason } => write!(f, "{}: {reason}", path.display()),
+            CheckpointError::Config(e) => write!(f, "{e}"),
+            CheckpointError::Agent(e) => write!(f, "{e}"),
+            CheckpointError::Mismatch(e) => f.write_str(e),
+        }
     }
 }
 
-impl std::error::Error for CheckpointError {}
+impl std::error::Error for CheckpointError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            CheckpointError::Io { source, .. } => Some(source),
+            CheckpointError::Config(e) => Some(e),
+            CheckpointError::Agent(e) => Some(e),
+            CheckpointError::Invalid { .. } | CheckpointError::Mismatch(_) => None,
+        }
+    }
+}
 
 impl From<AgentError> for CheckpointError {
     fn from(e: AgentError) -> Self {
-        CheckpointError(e.to_string())
+        CheckpointError::Agent(e)
     }
 }
 
-fn io_err(path: &Path, e: impl fmt::Display) -> CheckpointError {
-    CheckpointError(format!("{}: {e}", path.display()))
+fn io_err(path: &Path, source: std::io::Error) -> CheckpointError {
+    CheckpointError::Io { path: path.to_path_buf(), source }
+}
+
+fn invalid(path: &Path, reason: impl fmt::Display) -> CheckpointError {
+    CheckpointError::Invalid { path: path.to_path_buf(), reason: reason.to_string() }
 }
 
 /// Writes a checkpoint to `dir` atomically (replacing an older one there), with `resume`
@@ -103,7 +138,7 @@ pub fn save(
     write("normalizers.json", serde_json::to_string(normalizers).expect("normalizers serialise"))?;
     write("config.toml", config.to_toml())?;
     if let Some(state) = resume {
-        let json = serde_json::to_string(state).map_err(|e| io_err(&tmp.join(RESUME_FILE), e))?;
+        let json = serde_json::to_string(state).map_err(|e| invalid(&tmp.join(RESUME_FILE), e))?;
         write(RESUME_FILE, json)?;
     }
 
@@ -208,48 +243,79 @@ impl Checkpoint {
     /// Reads the description files of the checkpoint at `dir`.
     pub fn open(dir: &Path) -> Result<Checkpoint, CheckpointError> {
         if !dir.join("meta.json").is_file() {
-            return Err(CheckpointError(format!(
-                "{}: not a checkpoint (no meta.json; expected a folder such as RUN/last, RUN/best or RUN/checkpoints/step_N)",
-                dir.display()
-            )));
+            return Err(invalid(
+                dir,
+                "not a checkpoint (no meta.json; expected a folder such as RUN/last, RUN/best or RUN/checkpoints/step_N)",
+            ));
         }
         let read = |file: &str| {
             let path = dir.join(file);
             std::fs::read_to_string(&path).map_err(|e| io_err(&path, e))
         };
         let meta: CheckpointMeta = serde_json::from_str(&read("meta.json")?)
-            .map_err(|e| io_err(&dir.join("meta.json"), e))?;
+            .map_err(|e| invalid(&dir.join("meta.json"), e))?;
         if meta.format != FORMAT {
-            return Err(CheckpointError(format!(
-                "{}: checkpoint format {} is not supported (this cinder reads {FORMAT})",
-                dir.display(),
-                meta.format
-            )));
+            return Err(invalid(
+                dir,
+                format!(
+                    "checkpoint format {} is not supported (this cinder reads {FORMAT})",
+                    meta.format
+                ),
+            ));
         }
         let config_path = dir.join("config.toml");
-        let config =
-            Config::from_toml_str(&read("config.toml")?, &config_path.display().to_string(), &[])
-                .map_err(|e| CheckpointError(e.to_string()))?;
+        // A run on a user's env has an id cinder does not know: that is not checked here.
+        let config = Config::parse(&read("config.toml")?, &config_path.display().to_string(), &[])
+            .map_err(CheckpointError::Config)?;
         let normalizers_path = dir.join("normalizers.json");
         let normalizers: Normalizers = serde_json::from_str(&read("normalizers.json")?)
-            .map_err(|e| io_err(&normalizers_path, e))?;
+            .map_err(|e| invalid(&normalizers_path, e))?;
         check_normalizers(&normalizers, &meta, &config)
-            .map_err(|problem| io_err(&normalizers_path, problem))?;
+            .map_err(|problem| invalid(&normalizers_path, problem))?;
         Ok(Checkpoint { dir: dir.to_path_buf(), meta, config, normalizers })
+    }
+
+    /// Checks that the checkpoint is of an env like `spec` (same id and sizes).
+    pub fn check_env(&self, spec: &EnvSpec) -> Result<(), CheckpointError> {
+        let meta = &self.meta;
+        if (meta.env_id.as_str(), meta.obs_dim, meta.act_dim)
+            == (spec.id.as_str(), spec.obs_dim, spec.act_dim)
+        {
+            return Ok(());
+        }
+        Err(CheckpointError::Mismatch(format!(
+            "{} is for {} ({} → {}), the envs given are {} ({} → {})",
+            self.dir.display(),
+            meta.env_id,
+            meta.obs_dim,
+            meta.act_dim,
+            spec.id,
+            spec.obs_dim,
+            spec.act_dim
+        )))
+    }
+
+    /// The built-in agent its config names, for an env like `spec`, with the checkpoint's
+    /// weights, optimiser state and RNGs loaded.
+    pub fn load_agent(&self, spec: &EnvSpec) -> Result<Box<dyn Agent>, CheckpointError> {
+        self.check_env(spec)?;
+        let mut agent = self.config.agent.build(spec, &self.config.nn, self.config.train.seed);
+        agent.load(&self.dir)?;
+        Ok(agent)
     }
 
     /// Reads the checkpoint's [`RESUME_FILE`].
     pub fn resume_state(&self) -> Result<ResumeState, CheckpointError> {
         let path = self.dir.join(RESUME_FILE);
         let text = std::fs::read_to_string(&path).map_err(|e| match e.kind() {
-            std::io::ErrorKind::NotFound => CheckpointError(format!(
-                "{}: missing, so this checkpoint cannot be resumed (its env does not support \
+            std::io::ErrorKind::NotFound => invalid(
+                &path,
+                "missing, so this checkpoint cannot be resumed (its env does not support \
                  snapshots, or it was not written as a run's last/)",
-                path.display()
-            )),
+            ),
             _ => io_err(&path, e),
         })?;
-        serde_json::from_str(&text).map_err(|e| io_err(&path, e))
+        serde_json::from_str(&text).map_err(|e| invalid(&path, e))
     }
 }
 

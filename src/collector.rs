@@ -1,69 +1,14 @@
-//! Rollout storage and the collector that fills it: T steps of N env copies under the current
-//! policy, with observation normalisation and reward scaling applied on the way in.
+//! The collector: T steps of N env copies under the current policy, with observation
+//! normalisation and reward scaling applied on the way in, into a [`Rollout`].
 
 use std::time::{Duration, Instant};
 
 use serde::{Deserialize, Serialize};
 
 use crate::agents::Agent;
+use crate::buffer::Rollout;
 use crate::envs::{EnvError, EpisodeEnd, SlotSnapshot, VecEnv};
 use crate::normalize::{ObsNormalizer, RewardScaler};
-
-/// One rollout of `n_steps` × `n_envs` transitions; per-step arrays are `[T, N]` row-major
-/// (index `t * n_envs + i`), with a trailing feature dimension where noted.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Rollout {
-    /// T.
-    pub n_steps: usize,
-    /// N.
-    pub n_envs: usize,
-    /// Observation width.
-    pub obs_dim: usize,
-    /// Action width.
-    pub act_dim: usize,
-    /// `[T, N, obs_dim]` observations as the policy saw them (normalised if enabled).
-    pub obs: Vec<f32>,
-    /// `[T, N, act_dim]` sampled actions, before clipping to the env's bounds.
-    pub actions: Vec<f32>,
-    /// log π_old(a_t|s_t).
-    pub log_probs: Vec<f32>,
-    /// V_old(s_t).
-    pub values: Vec<f32>,
-    /// Rewards as the learner sees them (scaled if enabled).
-    pub rewards: Vec<f32>,
-    /// Terminal state reached at step t.
-    pub terminated: Vec<bool>,
-    /// Episode cut short at step t.
-    pub truncated: Vec<bool>,
-    /// V(true final observation) where `truncated`, else 0.
-    pub final_values: Vec<f32>,
-    /// `[N]` V(s_T) of the observations after the last step.
-    pub last_values: Vec<f32>,
-}
-
-impl Rollout {
-    /// Transitions held: T × N.
-    pub fn len(&self) -> usize {
-        self.n_steps * self.n_envs
-    }
-
-    /// Whether it holds no transition.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
-    /// The rollout's arrays as GAE reads them.
-    pub fn gae_input(&self) -> crate::gae::GaeInput<'_> {
-        crate::gae::GaeInput {
-            rewards: &self.rewards,
-            values: &self.values,
-            terminated: &self.terminated,
-            truncated: &self.truncated,
-            final_values: &self.final_values,
-            last_values: &self.last_values,
-        }
-    }
-}
 
 /// Elapsed-time accumulators of a [`Collector`].
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
@@ -106,12 +51,12 @@ impl Collector {
         seed: u64,
         obs_norm: Option<ObsNormalizer>,
         reward_scaler: Option<RewardScaler>,
-    ) -> Self {
+    ) -> Result<Self, EnvError> {
         let obs = venv.reset(seed);
         let mut collector =
             Collector { venv, obs, obs_norm, reward_scaler, timing: CollectTiming::default() };
         collector.update_obs_stats();
-        collector
+        Ok(collector)
     }
 
     /// Continues from `state` (taken by [`Collector::snapshot`]) on `venv`, with the

@@ -1,0 +1,347 @@
+//! What both built-in agents share: the actor-critic networks on the autodiff device, the
+//! inference copy, the optimiser with torch-style global gradient clipping, the sampling RNG,
+//! saving, and the small helpers of their losses. A user's own agent may build on it too.
+
+use std::fmt;
+use std::path::Path;
+
+use burn::module::{Module, ModuleVisitor, Param};
+use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer, RmsPropConfig};
+use burn::store::ModuleRecord;
+use burn::tensor::{Device, Tensor, TensorData};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use super::{AgentError, PolicyStep};
+use crate::checks::Checks;
+use crate::envs::EnvSpec;
+use crate::nn::{ActorCritic, DiagGaussian, NetConfig};
+
+/// Which optimiser updates the networks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum OptimizerKind {
+    /// Adam (β = 0.9, 0.999).
+    Adam,
+    /// RMSprop (α = 0.99, no momentum), the A2C paper's optimiser.
+    Rmsprop,
+}
+
+/// Optimiser settings shared by both algorithms.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OptimizerSettings {
+    /// Which optimiser.
+    pub kind: OptimizerKind,
+    /// ε added to the denominator (1e-5 in OpenAI Baselines and CleanRL, not PyTorch's 1e-8).
+    pub eps: f64,
+    /// Clip gradients to this global L2 norm over all parameters (None: no clipping).
+    pub max_grad_norm: Option<f64>,
+}
+
+/// The actor-critic networks on an autodiff device, their optimiser, and the policy RNG.
+pub struct AgentCore {
+    model: ActorCritic,
+    /// A copy without autodiff for rollouts and evaluation, refreshed after each update.
+    inference: ActorCritic,
+    log_std: Vec<f32>,
+    optimizer: ModuleOptimizer,
+    settings: OptimizerSettings,
+    rng: ChaCha8Rng,
+    obs_dim: usize,
+    act_dim: usize,
+    device: Device,
+}
+
+/// The autodiff device training runs on: flex (or ndarray, with the `ndarray` feature).
+pub fn training_device() -> Device {
+    #[cfg(feature = "ndarray")]
+    let device = Device::ndarray();
+    #[cfg(not(feature = "ndarray"))]
+    let device = Device::flex();
+    device.autodiff()
+}
+
+impl AgentCore {
+    /// Networks for an env of `spec` initialised from `init_seed`, sampling from
+    /// `policy_seed`.
+    pub fn new(
+        spec: &EnvSpec,
+        net: &NetConfig,
+        settings: OptimizerSettings,
+        init_seed: u64,
+        policy_seed: u64,
+    ) -> Self {
+        let device = training_device();
+        let mut init_rng = ChaCha8Rng::seed_from_u64(init_seed);
+        let model = ActorCritic::new(spec, net, &device, &mut init_rng);
+        let optimizer = match settings.kind {
+            OptimizerKind::Adam => AdamConfig::new().with_epsilon(settings.eps as f32).init(),
+            OptimizerKind::Rmsprop => RmsPropConfig::new()
+                .with_alpha(0.99)
+                .with_momentum(0.0)
+                .with_epsilon(settings.eps as f32)
+                .init(),
+        };
+        let inference = model.valid();
+        let log_std = inference.log_std_host();
+        AgentCore {
+            model,
+            inference,
+            log_std,
+            optimizer,
+            settings,
+            rng: ChaCha8Rng::seed_from_u64(policy_seed),
+            obs_dim: spec.obs_dim,
+            act_dim: spec.act_dim,
+            device,
+        }
+    }
+
+    /// The networks being trained (on the autodiff device).
+    pub fn model(&self) -> &ActorCritic {
+        &self.model
+    }
+
+    /// The autodiff device.
+    pub fn device(&self) -> &Device {
+        &self.device
+    }
+
+    /// Observation width.
+    pub fn obs_dim(&self) -> usize {
+        self.obs_dim
+    }
+
+    /// Acts on policy observations `[n, obs_dim]`: samples from π, or its mean if
+    /// `deterministic`.
+    pub fn act(&mut self, obs: &[f32], deterministic: bool) -> PolicyStep {
+        let (mean, values) = self.inference.infer(obs, self.obs_dim);
+        let (actions, log_probs) = if deterministic {
+            let lp = DiagGaussian::host_log_prob(&mean, &mean, &self.log_std);
+            (mean, lp)
+        } else {
+            DiagGaussian::host_sample(&mean, &self.log_std, &mut self.rng)
+        };
+        debug_assert_eq!(actions.len(), values.len() * self.act_dim);
+        PolicyStep { actions, log_probs, values }
+    }
+
+    /// V(s) of policy observations `[n, obs_dim]`.
+    pub fn values(&self, obs: &[f32]) -> Vec<f32> {
+        self.inference.infer_values(obs, self.obs_dim)
+    }
+
+    /// Builds `[rows, width]` tensors on the training device from host rows.
+    pub fn tensor2(&self, data: Vec<f32>, width: usize) -> Tensor<2> {
+        let rows = data.len() / width;
+        Tensor::from_data(TensorData::new(data, [rows, width]), &self.device)
+    }
+
+    /// Builds a `[n]` tensor on the training device.
+    pub fn tensor1(&self, data: Vec<f32>) -> Tensor<1> {
+        let n = data.len();
+        Tensor::from_data(TensorData::new(data, [n]), &self.device)
+    }
+
+    /// Backpropagates `loss`, clips the gradient to the global norm, and takes one optimiser
+    /// step at learning rate `lr`. Returns the gradient norm before clipping.
+    pub fn step(&mut self, loss: Tensor<1>, lr: f64) -> Result<f64, AgentError> {
+        let grads = loss.backward();
+        let mut grads = GradientsParams::from_grads(grads, &self.model);
+        let norm = global_grad_norm(&self.model, &grads);
+        if !norm.is_finite() {
+            return Err(AgentError::NonFinite(format!("gradient norm is {norm}")));
+        }
+        // As torch.nn.utils.clip_grad_norm_: scale all gradients by max / (norm + 1e-6) when
+        // that is below 1.
+        if let Some(max) = self.settings.max_grad_norm
+            && max / (norm + 1e-6) < 1.0
+        {
+            scale_grads(&self.model, &mut grads, max / (norm + 1e-6));
+        }
+        let model = self.model.clone();
+        self.model = self.optimizer.step(lr, model, grads);
+        Ok(norm)
+    }
+
+    /// Refreshes the inference copy after the updates of one rollout, checking that every
+    /// parameter is still finite.
+    pub fn sync_inference(&mut self) -> Result<(), AgentError> {
+        self.inference = self.model.valid();
+        self.log_std = self.inference.log_std_host();
+        let mut check = FiniteCheck { bad: None };
+        self.inference.visit(&mut check);
+        match check.bad {
+            Some(what) => Err(AgentError::NonFinite(what)),
+            None => Ok(()),
+        }
+    }
+
+    /// Writes weights (`model.bpk`), optimiser state (`optimizer.bpk`) and the sampling RNG
+    /// (`rng.json`) into `dir`.
+    pub fn save(&self, dir: &Path) -> Result<(), AgentError> {
+        let io = |what: &str, e: &dyn fmt::Display| {
+            AgentError::Checkpoint(format!("writing {what} in {}: {e}", dir.display()))
+        };
+        self.model
+            .clone()
+            .into_record()
+            .save(dir.join("model.bpk"))
+            .map_err(|e| io("model.bpk", &e))?;
+        self.optimizer.save(dir.join("optimizer.bpk")).map_err(|e| io("optimizer.bpk", &e))?;
+        save_json(dir, "rng.json", &self.rng)
+    }
+
+    /// Restores what [`AgentCore::save`] wrote.
+    pub fn load(&mut self, dir: &Path) -> Result<(), AgentError> {
+        let bad = |what: &str, e: &dyn fmt::Display| {
+            AgentError::Checkpoint(format!("{}: {what}: {e}", dir.display()))
+        };
+        let record = ModuleRecord::load(dir.join("model.bpk")).map_err(|e| bad("model.bpk", &e))?;
+        self.model =
+            self.model.clone().try_load_record(record).map_err(|e| {
+                bad("model.bpk does not fit this network (architecture differs)", &e)
+            })?;
+        self.optimizer = self
+            .optimizer
+            .clone()
+            .load(dir.join("optimizer.bpk"))
+            .map_err(|e| bad("optimizer.bpk", &e))?;
+        self.rng = load_json(dir, "rng.json")?;
+        self.sync_inference()
+    }
+}
+
+/// Checks shared by both algorithms' configs.
+pub(super) fn check_common(
+    checks: &mut Checks<'_>,
+    gamma: f64,
+    lr: f64,
+    n_steps: usize,
+    vf_coef: f64,
+    ent_coef: f64,
+    max_grad_norm: Option<f64>,
+) {
+    checks.check(gamma > 0.0 && gamma <= 1.0, "gamma", gamma, "(0, 1]");
+    checks.check(lr > 0.0 && lr.is_finite(), "lr", lr, "> 0");
+    checks.check(n_steps >= 1, "n_steps", n_steps, ">= 1");
+    checks.check(vf_coef >= 0.0 && vf_coef.is_finite(), "vf_coef", vf_coef, ">= 0");
+    checks.check(ent_coef.is_finite(), "ent_coef", ent_coef, "a finite number");
+    if let Some(m) = max_grad_norm {
+        checks.check(m > 0.0, "max_grad_norm", m, "> 0");
+    }
+}
+
+/// The learning rate at `progress` ∈ [0, 1] of the run: constant, or annealed linearly to 0.
+pub(super) fn scheduled_lr(lr: f64, anneal: bool, progress: f64) -> f64 {
+    if anneal { lr * (1.0 - progress).max(0.0) } else { lr }
+}
+
+/// Reads the three losses to the host, failing if any is not finite.
+pub(super) fn loss_stats(
+    actor_loss: &Tensor<1>,
+    critic_loss: &Tensor<1>,
+    entropy: &Tensor<1>,
+) -> Result<Vec<(&'static str, f64)>, AgentError> {
+    let read = |t: &Tensor<1>| t.clone().into_scalar::<f32>() as f64;
+    let values = vec![
+        ("actor_loss", read(actor_loss)),
+        ("critic_loss", read(critic_loss)),
+        ("entropy", read(entropy)),
+    ];
+    match values.iter().find(|(_, v)| !v.is_finite()) {
+        Some((name, v)) => Err(AgentError::NonFinite(format!("{name} is {v}"))),
+        None => Ok(values),
+    }
+}
+
+/// (x − mean) / (std + 1e-8) in place (std with Bessel's correction, as torch.std).
+pub(super) fn standardize(x: &mut [f32]) {
+    let n = x.len() as f64;
+    let mean = x.iter().map(|&v| v as f64).sum::<f64>() / n;
+    let var = x.iter().map(|&v| (v as f64 - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+    let std = var.sqrt();
+    for v in x.iter_mut() {
+        *v = ((*v as f64 - mean) / (std + 1e-8)) as f32;
+    }
+}
+
+/// Writes `value` as `dir/file` (JSON): for agent state outside burn's records, e.g. RNGs.
+pub(super) fn save_json(dir: &Path, file: &str, value: &impl Serialize) -> Result<(), AgentError> {
+    let path = dir.join(file);
+    let text = serde_json::to_string(value).expect("agent state serialises");
+    std::fs::write(&path, text)
+        .map_err(|e| AgentError::Checkpoint(format!("writing {}: {e}", path.display())))
+}
+
+/// Reads what [`save_json`] wrote.
+pub(super) fn load_json<T: serde::de::DeserializeOwned>(
+    dir: &Path,
+    file: &str,
+) -> Result<T, AgentError> {
+    let path = dir.join(file);
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| AgentError::Checkpoint(format!("{}: {e}", path.display())))?;
+    serde_json::from_str(&text)
+        .map_err(|e| AgentError::Checkpoint(format!("{}: {e}", path.display())))
+}
+
+/// Sums the squared gradients of all parameters.
+struct SumSquares<'a> {
+    grads: &'a GradientsParams,
+    sum: Option<Tensor<1>>,
+}
+
+impl ModuleVisitor for SumSquares<'_> {
+    fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+        if let Some(grad) = self.grads.get::<D>(param.id) {
+            let sq = grad.square().sum();
+            self.sum = Some(match self.sum.take() {
+                Some(s) => s + sq,
+                None => sq,
+            });
+        }
+    }
+}
+
+/// ‖g‖₂ over all parameters' gradients (one host read).
+fn global_grad_norm(model: &ActorCritic, grads: &GradientsParams) -> f64 {
+    let mut visitor = SumSquares { grads, sum: None };
+    model.visit(&mut visitor);
+    visitor.sum.map_or(0.0, |s| (s.into_scalar::<f32>() as f64).sqrt())
+}
+
+/// Multiplies every gradient by `factor`.
+struct ScaleGrads<'a> {
+    grads: &'a mut GradientsParams,
+    factor: f64,
+}
+
+impl ModuleVisitor for ScaleGrads<'_> {
+    fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+        if let Some(grad) = self.grads.remove::<D>(param.id) {
+            self.grads.register::<D>(param.id, grad.mul_scalar(self.factor));
+        }
+    }
+}
+
+fn scale_grads(model: &ActorCritic, grads: &mut GradientsParams, factor: f64) {
+    model.visit(&mut ScaleGrads { grads, factor });
+}
+
+/// Finds the first non-finite parameter.
+struct FiniteCheck {
+    bad: Option<String>,
+}
+
+impl ModuleVisitor for FiniteCheck {
+    fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+        if self.bad.is_none() {
+            let values: Vec<f32> = param.val().into_data().try_into_vec().expect("f32 parameters");
+            if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+                self.bad = Some(format!("a parameter ({:?}) holds {v}", param.id));
+            }
+        }
+    }
+}

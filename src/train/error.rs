@@ -1,0 +1,105 @@
+//! Why training stopped early, with the error of the layer below as its source.
+
+use std::fmt;
+use std::path::PathBuf;
+
+use crate::agents::AgentError;
+use crate::checkpoint::CheckpointError;
+use crate::config::ConfigError;
+use crate::envs::EnvError;
+
+/// Why training stopped early.
+#[derive(Debug)]
+pub enum TrainError {
+    /// The config does not fit the run (a value out of range, or buffers too large to fit).
+    Config(ConfigError),
+    /// The environment failed.
+    Env(EnvError),
+    /// An update failed (e.g. NaN), with where the last good checkpoint is.
+    Agent { error: AgentError, env_steps: u64, last_good: Option<PathBuf> },
+    /// A checkpoint could not be written or read.
+    Checkpoint(CheckpointError),
+    /// A log or summary file could not be written.
+    Io { what: String, source: std::io::Error },
+    /// The run cannot be resumed as asked (finished, or its config or env differ).
+    Resume(String),
+    /// A stop was requested ([`super::TrainOptions::stop`],
+    /// [`super::TrainOptions::stop_after_steps`]): the run stopped at an update boundary
+    /// after writing `checkpoint`, from which it resumes.
+    Stopped { env_steps: u64, checkpoint: PathBuf },
+}
+
+impl fmt::Display for TrainError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            TrainError::Config(e) => write!(f, "{e}"),
+            TrainError::Env(e) => write!(f, "environment error: {e}"),
+            TrainError::Agent { error, env_steps, last_good } => {
+                write!(f, "{error} at env step {env_steps}")?;
+                match last_good {
+                    Some(dir) => write!(f, "; last good checkpoint: {}", dir.display()),
+                    None => write!(f, "; no checkpoint was written yet"),
+                }
+            }
+            TrainError::Checkpoint(e) => write!(f, "checkpoint: {e}"),
+            TrainError::Io { what, source } => write!(f, "{what}: {source}"),
+            TrainError::Resume(e) => write!(f, "cannot resume: {e}"),
+            TrainError::Stopped { env_steps, checkpoint } => {
+                write!(f, "stopped at env step {env_steps}; checkpoint: {}", checkpoint.display())
+            }
+        }
+    }
+}
+
+impl std::error::Error for TrainError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            TrainError::Config(e) => Some(e),
+            TrainError::Env(e) => Some(e),
+            TrainError::Agent { error, .. } => Some(error),
+            TrainError::Checkpoint(e) => Some(e),
+            TrainError::Io { source, .. } => Some(source),
+            TrainError::Resume(_) | TrainError::Stopped { .. } => None,
+        }
+    }
+}
+
+impl From<EnvError> for TrainError {
+    fn from(e: EnvError) -> Self {
+        TrainError::Env(e)
+    }
+}
+
+impl From<CheckpointError> for TrainError {
+    fn from(e: CheckpointError) -> Self {
+        TrainError::Checkpoint(e)
+    }
+}
+
+impl From<ConfigError> for TrainError {
+    fn from(e: ConfigError) -> Self {
+        TrainError::Config(e)
+    }
+}
+
+/// Maps an I/O error on `what` (a file or folder) to [`TrainError::Io`].
+pub(super) fn io(what: &str) -> impl Fn(std::io::Error) -> TrainError + '_ {
+    move |source| TrainError::Io { what: what.to_string(), source }
+}
+
+/// An env error, or a divergence where the policy (with finite but huge weights) produced a
+/// NaN action, which the env refused.
+pub(super) fn policy_failure(
+    error: EnvError,
+    env_steps: u64,
+    last_good: &Option<PathBuf>,
+) -> TrainError {
+    match error {
+        EnvError::NonFiniteAction { index, value } => TrainError::Agent {
+            error: AgentError::NonFinite(format!("the policy's action[{index}] is {value}")),
+            env_steps,
+            last_good: last_good.clone(),
+        },
+        other => TrainError::Env(other),
+    }
+}

@@ -1,0 +1,176 @@
+//! The training loop both algorithms share (as Stable-Baselines3's `OnPolicyAlgorithm.learn`):
+//! collect a rollout, let the agent learn from it, log, evaluate, checkpoint; repeat.
+//!
+//! [`train`] runs a config on the built-in env and agent it names; [`train_with`] runs any
+//! [`Agent`] on any env copies.
+
+mod error;
+mod progress;
+mod run;
+
+pub use error::TrainError;
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use serde::Serialize;
+
+use crate::agents::Agent;
+use crate::buffer::Rollout;
+use crate::checkpoint::{EvalPoint, TimeBreakdown};
+use crate::config::{Config, ConfigError};
+use crate::envs::{EnvError, EnvSpec, VecEnv, make_many};
+use crate::seeding::{Stream, stream_seed};
+use run::Run;
+
+/// Builds `n` copies of the configured built-in env as a [`VecEnv`].
+pub fn build_venv(config: &Config, n: usize) -> Result<VecEnv, EnvError> {
+    Ok(VecEnv::new(make_many(&config.env.id, n)?, config.env.resolved_threads()))
+}
+
+/// The evaluation seed of a run: every evaluation of the run, and `cinder eval` of its
+/// checkpoints, plays the episodes this seed starts.
+pub fn eval_seed(config: &Config) -> u64 {
+    stream_seed(config.train.seed, Stream::EvalEnvs)
+}
+
+/// `summary.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    /// Env id.
+    pub env: String,
+    /// Algorithm.
+    pub algo: String,
+    /// Run seed.
+    pub seed: u64,
+    /// Env steps trained.
+    pub env_steps: u64,
+    /// Updates done.
+    pub updates: u64,
+    /// Wall time of the whole run.
+    pub wall_s: f64,
+    /// Env steps per second of wall time, evaluation excluded.
+    pub train_sps: f64,
+    /// Where the time went.
+    pub time: TimeBreakdown,
+    /// Best evaluation.
+    pub best_eval: Option<EvalPoint>,
+    /// Last evaluation.
+    pub final_eval: Option<EvalPoint>,
+    /// The config's target return.
+    pub target_return: Option<f64>,
+    /// Env step of the first evaluation at or above the target.
+    pub first_step_at_target: Option<u64>,
+}
+
+/// How a run is carried out.
+#[derive(Debug, Clone)]
+pub struct TrainOptions {
+    /// The run directory (created if missing; must hold no earlier run unless `resume`).
+    pub run_dir: PathBuf,
+    /// Show a progress bar (else tracing lines).
+    pub progress_bar: bool,
+    /// Continue the run in `run_dir` from its `last/` checkpoint. The config must be the one
+    /// the run was trained with, except `train.total_steps`, which may grow.
+    pub resume: bool,
+    /// Stop at the first update boundary at or after this many env steps, as on `stop`.
+    pub stop_after_steps: Option<u64>,
+    /// Checked once per update: when set, training stops after writing `last/`
+    /// ([`TrainError::Stopped`]). A Ctrl-C handler sets it.
+    pub stop: Option<Arc<AtomicBool>>,
+}
+
+impl TrainOptions {
+    /// A new run in `run_dir`, without progress bar, trained to its end.
+    pub fn new(run_dir: impl Into<PathBuf>) -> Self {
+        TrainOptions {
+            run_dir: run_dir.into(),
+            progress_bar: false,
+            resume: false,
+            stop_after_steps: None,
+            stop: None,
+        }
+    }
+
+    fn stop_requested(&self, env_steps: u64) -> bool {
+        self.stop.as_ref().is_some_and(|flag| flag.load(Ordering::Relaxed))
+            || self.stop_after_steps.is_some_and(|n| env_steps >= n)
+    }
+}
+
+/// Trains per `config` on the built-in env and agent it names, writing logs, checkpoints and
+/// `summary.json` into the run directory.
+pub fn train(config: &Config, options: &TrainOptions) -> Result<Summary, TrainError> {
+    config.validate("config")?;
+    config.check_builtin_env("config")?;
+    // One copy first: its spec sizes the buffers, which are checked before the rest is built.
+    let spec = make_many(&config.env.id, 1)?.remove(0).spec().clone();
+    check_memory(config.agent.n_steps(), config.env.n_envs, config.eval.episodes, &spec)?;
+    let venv = build_venv(config, config.env.n_envs)?;
+    let eval_venv = build_venv(config, config.eval.episodes)?;
+    let mut agent = config.agent.build(&spec, &config.nn, config.train.seed);
+    train_with(config, options, agent.as_mut(), venv, eval_venv)
+}
+
+/// Trains `agent` on given env copies: `venv` for training (its length is the number of envs
+/// used, whatever `config.env` says) and `eval_venv` for evaluation (one episode per copy).
+/// This is the entry point for agents and environments defined outside cinder: of `config`,
+/// the `[train]` and `[eval]` sections are read, `[env]` and `[agent]` are only recorded in
+/// the run's `config.toml` (the rollout length and γ come from the agent). Resuming
+/// (`options.resume`) loads `agent` from the run's `last/` and needs envs that implement
+/// [`crate::envs::Env::snapshot`].
+pub fn train_with(
+    config: &Config,
+    options: &TrainOptions,
+    agent: &mut dyn Agent,
+    venv: VecEnv,
+    eval_venv: VecEnv,
+) -> Result<Summary, TrainError> {
+    let source = "config given to train_with";
+    let mut as_run = config.clone();
+    as_run.env.n_envs = venv.len();
+    as_run.validate(source)?;
+    if eval_venv.spec() != venv.spec() {
+        return Err(TrainError::Env(EnvError::Setup(format!(
+            "the evaluation envs ({}) differ from the training envs ({})",
+            eval_venv.spec().id,
+            venv.spec().id
+        ))));
+    }
+    check_memory(agent.n_steps(), venv.len(), eval_venv.len(), venv.spec())?;
+    let run = if options.resume {
+        Run::resume(config, options, agent, venv, eval_venv)?
+    } else {
+        Run::start(config, options, agent, venv, eval_venv)?
+    };
+    run.run()
+}
+
+/// Refuses a run whose rollout buffers cannot fit in the memory available, before anything
+/// of that size is allocated.
+fn check_memory(
+    n_steps: usize,
+    n_envs: usize,
+    eval_envs: usize,
+    spec: &EnvSpec,
+) -> Result<(), ConfigError> {
+    // Each env copy holds at least its observations and the VecEnv's per-copy state.
+    let per_copy = (spec.obs_dim as u64 * 8 * 4).saturating_add(1024);
+    let need = Rollout::bytes_needed(n_steps, n_envs, spec.obs_dim, spec.act_dim)
+        .saturating_add(per_copy.saturating_mul(n_envs.saturating_add(eval_envs) as u64));
+    let Some(available) = crate::memory::available_bytes() else {
+        return Ok(());
+    };
+    if need <= available {
+        return Ok(());
+    }
+    Err(ConfigError::TooLarge {
+        what: format!(
+            "{n_envs} copies of {} (plus {eval_envs} for evaluation) × n_steps = {n_steps}",
+            spec.id
+        ),
+        need_bytes: need,
+        available_bytes: available,
+    })
+}

@@ -1,0 +1,417 @@
+//! One run of the training loop, phase by phase: evaluate and checkpoint, collect a rollout
+//! and learn from it, log, and finish with `summary.json`.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use super::error::{io, policy_failure};
+use super::progress::Progress;
+use super::{Summary, TrainError, TrainOptions, eval_seed};
+use crate::agents::{Agent, UpdateStats};
+use crate::checkpoint::{
+    self, Checkpoint, CheckpointError, CheckpointMeta, EvalPoint, LoopState, Normalizers,
+    ResumeState,
+};
+use crate::collector::Collector;
+use crate::config::Config;
+use crate::envs::{EnvError, EpisodeEnd, VecEnv};
+use crate::eval::evaluate;
+use crate::logger::RunLogger;
+use crate::normalize::{ObsNormalizer, RewardScaler};
+use crate::seeding::{Stream, stream_seed};
+
+/// What the loop works with.
+pub(super) struct Run<'a> {
+    config: &'a Config,
+    options: &'a TrainOptions,
+    agent: &'a mut dyn Agent,
+    collector: Collector,
+    eval_venv: VecEnv,
+    logger: RunLogger,
+    state: LoopState,
+    /// `train.checkpoint_steps`, sorted and deduplicated.
+    milestones: Vec<u64>,
+    /// Where the last good checkpoint is, for the error of a diverged update.
+    last_good: Option<PathBuf>,
+    /// Whether the warning that the env cannot be snapshotted was given.
+    warned_no_snapshot: bool,
+    /// Wall time counts over all sessions of the run.
+    session_start: Instant,
+}
+
+impl<'a> Run<'a> {
+    /// A new run in `options.run_dir`.
+    pub(super) fn start(
+        config: &'a Config,
+        options: &'a TrainOptions,
+        agent: &'a mut dyn Agent,
+        venv: VecEnv,
+        eval_venv: VecEnv,
+    ) -> Result<Self, TrainError> {
+        let run_dir = &options.run_dir;
+        let spec = venv.spec().clone();
+        let obs_norm = config.train.normalize_obs.then(|| ObsNormalizer::new(spec.obs_dim));
+        let reward_scaler =
+            config.train.normalize_reward.then(|| RewardScaler::new(venv.len(), agent.gamma()));
+        let seed = stream_seed(config.train.seed, Stream::TrainEnvs);
+        let collector = Collector::new(venv, seed, obs_norm, reward_scaler)?;
+        std::fs::create_dir_all(run_dir).map_err(io(&run_dir.display().to_string()))?;
+        std::fs::write(run_dir.join("config.toml"), config.to_toml()).map_err(io("config.toml"))?;
+        let logger = RunLogger::create(run_dir).map_err(io("creating logs"))?;
+        Ok(Self::new(config, options, agent, collector, eval_venv, logger, LoopState::default()))
+    }
+
+    fn new(
+        config: &'a Config,
+        options: &'a TrainOptions,
+        agent: &'a mut dyn Agent,
+        collector: Collector,
+        eval_venv: VecEnv,
+        logger: RunLogger,
+        state: LoopState,
+    ) -> Self {
+        let mut milestones = config.train.checkpoint_steps.clone();
+        milestones.sort_unstable();
+        milestones.dedup();
+        Run {
+            config,
+            options,
+            agent,
+            collector,
+            eval_venv,
+            logger,
+            state,
+            milestones,
+            last_good: None,
+            warned_no_snapshot: false,
+            session_start: Instant::now(),
+        }
+    }
+
+    /// The run in `options.run_dir`, as its `last/` checkpoint left it; its logs are cut back
+    /// to it.
+    pub(super) fn resume(
+        config: &'a Config,
+        options: &'a TrainOptions,
+        agent: &'a mut dyn Agent,
+        venv: VecEnv,
+        eval_venv: VecEnv,
+    ) -> Result<Self, TrainError> {
+        let run_dir = &options.run_dir;
+        let last = run_dir.join("last");
+        let checkpoint = open_last(&last)?;
+        check_resumable(config, &checkpoint, agent.name(), &venv)?;
+        let resume = checkpoint.resume_state()?;
+        let state = resume.loop_state;
+        let total = config.train.total_steps;
+        if state.is_finished(total) {
+            return Err(TrainError::Resume(format!(
+                "{} is finished ({} env steps); give a larger total_steps to train on",
+                run_dir.display(),
+                state.env_steps
+            )));
+        }
+        if state.env_steps > total {
+            return Err(TrainError::Resume(format!(
+                "the run has trained {} env steps, more than total_steps = {total}",
+                state.env_steps
+            )));
+        }
+        agent.load(&last).map_err(CheckpointError::from)?;
+        let Normalizers { obs, reward } = checkpoint.normalizers;
+        let collector = Collector::restore(venv, resume.collector, obs, reward)?;
+        let logger = RunLogger::resume(run_dir, &resume.logs).map_err(io("resuming logs"))?;
+        // train.total_steps may have changed.
+        std::fs::write(run_dir.join("config.toml"), config.to_toml()).map_err(io("config.toml"))?;
+        let mut run = Self::new(config, options, agent, collector, eval_venv, logger, state);
+        run.last_good = Some(last);
+        Ok(run)
+    }
+
+    /// Trains to `train.total_steps`, or until a stop is requested.
+    pub(super) fn run(mut self) -> Result<Summary, TrainError> {
+        let total = self.config.train.total_steps;
+        let progress = Progress::new(self.options.progress_bar, total, self.state.env_steps);
+        loop {
+            if self.eval_due() {
+                self.evaluate_and_checkpoint(&progress)?;
+            }
+            if self.state.env_steps >= total {
+                break;
+            }
+            let (stats, episodes) = self.collect_and_learn()?;
+            if self.state.updates % self.config.train.log_every as u64 == 0 {
+                self.log_update(&stats, &episodes)?;
+            }
+            progress.set(self.state.env_steps);
+            if self.options.stop_requested(self.state.env_steps) {
+                progress.finish();
+                return Err(self.stop());
+            }
+        }
+        progress.finish();
+        self.finish()
+    }
+
+    /// Wall time of the run over all its sessions.
+    fn wall(&self) -> f64 {
+        self.state.wall_s + self.session_start.elapsed().as_secs_f64()
+    }
+
+    /// Evaluate at step 0, every `eval.every` steps, at checkpoint milestones and at the end.
+    fn eval_due(&self) -> bool {
+        let s = &self.state;
+        let at_milestone = self.milestones.get(s.next_milestone).is_some_and(|&m| s.env_steps >= m);
+        s.env_steps >= s.next_eval || at_milestone || s.env_steps >= self.config.train.total_steps
+    }
+
+    /// Evaluates the deterministic policy, logs the result, and writes `best/` (if it
+    /// improved), the milestone checkpoints now due, and `last/`.
+    fn evaluate_and_checkpoint(&mut self, progress: &Progress) -> Result<(), TrainError> {
+        let t = Instant::now();
+        let norm = self.collector.obs_norm.as_ref();
+        let env_steps = self.state.env_steps;
+        let result = evaluate(&mut *self.agent, &mut self.eval_venv, norm, eval_seed(self.config))
+            .map_err(|e| policy_failure(e, env_steps, &self.last_good))?;
+        self.state.time.eval_s += t.elapsed().as_secs_f64();
+        let point = EvalPoint { env_steps, return_mean: result.mean(), return_std: result.std() };
+
+        let t = Instant::now();
+        let episodes = result.returns.len();
+        self.logger
+            .eval(env_steps, point.return_mean, point.return_std, episodes)
+            .map_err(io("eval.csv"))?;
+        self.logger.flush().map_err(io("logs"))?;
+        progress.eval(&point, episodes);
+        let improved = self.record_eval(point);
+        let first_milestone = self.state.next_milestone;
+        while self.milestones.get(self.state.next_milestone).is_some_and(|&m| env_steps >= m) {
+            self.state.next_milestone += 1;
+        }
+        let meta = self.meta();
+        let norms = self.normalizers();
+        let run_dir = &self.options.run_dir;
+        let save =
+            |dir: &Path| checkpoint::save(dir, &*self.agent, &meta, self.config, &norms, None);
+        if improved {
+            save(&run_dir.join("best"))?;
+        }
+        for &step in &self.milestones[first_milestone..self.state.next_milestone] {
+            save(&run_dir.join("checkpoints").join(format!("step_{step}")))?;
+        }
+        // Written last, with the loop state after this evaluation.
+        self.save_last()?;
+        self.state.time.io_s += t.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    /// Records an evaluation in the loop state; returns whether it is the best so far.
+    fn record_eval(&mut self, point: EvalPoint) -> bool {
+        let s = &mut self.state;
+        if let Some(target) = self.config.train.target_return
+            && s.first_step_at_target.is_none()
+            && point.return_mean >= target
+        {
+            s.first_step_at_target = Some(point.env_steps);
+        }
+        s.last_eval = Some(point);
+        while s.next_eval <= s.env_steps {
+            s.next_eval = match self.config.eval.every {
+                0 => u64::MAX,
+                every => s.next_eval + every,
+            };
+        }
+        let improved = s.best_eval.is_none_or(|b| point.return_mean > b.return_mean);
+        if improved {
+            s.best_eval = Some(point);
+        }
+        improved
+    }
+
+    /// Collects one rollout and lets the agent learn from it.
+    fn collect_and_learn(&mut self) -> Result<(UpdateStats, Vec<EpisodeEnd>), TrainError> {
+        let env_steps = self.state.env_steps;
+        let n_steps = self.agent.n_steps();
+        let (rollout, episodes) = self
+            .collector
+            .collect(&mut *self.agent, n_steps)
+            .map_err(|e| policy_failure(e, env_steps, &self.last_good))?;
+        let batch = rollout.len() as u64;
+        self.state.env_steps += batch;
+        let t = Instant::now();
+        let progress = env_steps as f64 / self.config.train.total_steps as f64;
+        // A diverged update returns here, before anything is saved: `last/` stays good.
+        let stats = self.agent.learn(&rollout, progress).map_err(|error| TrainError::Agent {
+            error,
+            env_steps: self.state.env_steps,
+            last_good: self.last_good.clone(),
+        })?;
+        self.state.time.update_s += t.elapsed().as_secs_f64();
+        self.state.updates += 1;
+        Ok((stats, episodes))
+    }
+
+    /// Writes a `train.csv` row (and its TensorBoard scalars).
+    fn log_update(
+        &mut self,
+        stats: &UpdateStats,
+        episodes: &[EpisodeEnd],
+    ) -> Result<(), TrainError> {
+        let t = Instant::now();
+        let wall_s = self.wall();
+        let env_steps = self.state.env_steps;
+        let mut values: Vec<(&str, f64)> =
+            vec![("wall_s", wall_s), ("sps", env_steps as f64 / wall_s)];
+        values.extend(stats.values.iter().map(|(k, v)| (*k, *v)));
+        let (ep_return, ep_length) = episode_means(episodes);
+        values.extend([("ep_return", ep_return), ("ep_length", ep_length)]);
+        self.logger.train(env_steps, &values).map_err(io("train.csv"))?;
+        self.state.time.io_s += t.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    /// Writes `last/` and returns the [`TrainError::Stopped`] that says where it is.
+    fn stop(mut self) -> TrainError {
+        let t = Instant::now();
+        if let Err(e) = self.save_last() {
+            return e;
+        }
+        self.state.time.io_s += t.elapsed().as_secs_f64();
+        TrainError::Stopped {
+            env_steps: self.state.env_steps,
+            checkpoint: self.options.run_dir.join("last"),
+        }
+    }
+
+    /// Writes `summary.json` and flushes the logs.
+    fn finish(mut self) -> Result<Summary, TrainError> {
+        self.record_time();
+        let s = &self.state;
+        let summary = Summary {
+            env: self.collector.venv().spec().id.clone(),
+            algo: self.agent.name().to_string(),
+            seed: self.config.train.seed,
+            env_steps: s.env_steps,
+            updates: s.updates,
+            wall_s: s.wall_s,
+            train_sps: s.env_steps as f64 / (s.wall_s - s.time.eval_s).max(1e-9),
+            time: s.time.clone(),
+            best_eval: s.best_eval,
+            final_eval: s.last_eval,
+            target_return: self.config.train.target_return,
+            first_step_at_target: s.first_step_at_target,
+        };
+        let json = serde_json::to_string_pretty(&summary).expect("summary serialises");
+        let path = self.options.run_dir.join("summary.json");
+        std::fs::write(path, json + "\n").map_err(io("summary.json"))?;
+        self.logger.flush().map_err(io("logs"))?;
+        Ok(summary)
+    }
+
+    fn normalizers(&self) -> Normalizers {
+        Normalizers {
+            obs: self.collector.obs_norm.clone(),
+            reward: self.collector.reward_scaler.clone(),
+        }
+    }
+
+    fn meta(&self) -> CheckpointMeta {
+        let spec = self.collector.venv().spec();
+        CheckpointMeta {
+            format: checkpoint::FORMAT,
+            algo: self.agent.name().to_string(),
+            env_id: spec.id.clone(),
+            obs_dim: spec.obs_dim,
+            act_dim: spec.act_dim,
+            env_steps: self.state.env_steps,
+            updates: self.state.updates,
+            cinder_version: env!("CARGO_PKG_VERSION").into(),
+        }
+    }
+
+    /// Records the time spent so far into the loop state.
+    fn record_time(&mut self) {
+        let wall_s = self.wall();
+        self.session_start = Instant::now();
+        let timing = self.collector.timing();
+        self.state.wall_s = wall_s;
+        self.state.time.env_s = timing.env.as_secs_f64();
+        self.state.time.inference_s = timing.policy.as_secs_f64();
+    }
+
+    /// Writes `last/` with what resuming from it needs (unless the env cannot be snapshotted:
+    /// then `last/` is still written, only without `resume.json`).
+    fn save_last(&mut self) -> Result<(), TrainError> {
+        self.record_time();
+        let logs = self.logger.lengths().map_err(io("logs"))?;
+        let resume = match self.collector.snapshot() {
+            Ok(collector) => Some(ResumeState { loop_state: self.state.clone(), collector, logs }),
+            Err(EnvError::NoSnapshot(id)) => {
+                if !std::mem::replace(&mut self.warned_no_snapshot, true) {
+                    tracing::warn!("{id} does not support snapshots: this run cannot be resumed");
+                }
+                None
+            }
+            Err(e) => return Err(e.into()),
+        };
+        let dir = self.options.run_dir.join("last");
+        let (meta, norms) = (self.meta(), self.normalizers());
+        checkpoint::save(&dir, &*self.agent, &meta, self.config, &norms, resume.as_ref())?;
+        self.last_good = Some(dir);
+        Ok(())
+    }
+}
+
+/// Opens `last/`, first putting back a save that was interrupted between its renames.
+fn open_last(last: &Path) -> Result<Checkpoint, TrainError> {
+    if checkpoint::recover_interrupted_save(last)? {
+        tracing::warn!("{}: restored from a save that was interrupted", last.display());
+    }
+    if !last.is_dir() {
+        return Err(TrainError::Resume(format!(
+            "{} is missing: the run wrote no checkpoint to resume from",
+            last.display()
+        )));
+    }
+    Ok(Checkpoint::open(last)?)
+}
+
+/// A run resumes with the config, agent and envs it was trained with (only
+/// `train.total_steps` and `env.threads` may change).
+fn check_resumable(
+    config: &Config,
+    checkpoint: &Checkpoint,
+    agent: &str,
+    venv: &VecEnv,
+) -> Result<(), TrainError> {
+    let last = checkpoint.dir.display();
+    let mut trained_with = checkpoint.config.clone();
+    trained_with.train.total_steps = config.train.total_steps;
+    // Results do not depend on the number of stepping threads (tested), so it may change.
+    trained_with.env.threads = config.env.threads;
+    if trained_with != *config {
+        return Err(TrainError::Resume(format!(
+            "the config differs from {last}/config.toml, the one the run was trained with \
+             (only train.total_steps and env.threads may change)"
+        )));
+    }
+    if checkpoint.meta.algo != agent {
+        return Err(TrainError::Resume(format!(
+            "{last} was written by a {} agent, the agent given is {agent}",
+            checkpoint.meta.algo
+        )));
+    }
+    checkpoint.check_env(venv.spec()).map_err(|e| TrainError::Resume(e.to_string()))
+}
+
+/// Mean return and length of the episodes that ended (NaN if none did).
+fn episode_means(episodes: &[EpisodeEnd]) -> (f64, f64) {
+    if episodes.is_empty() {
+        return (f64::NAN, f64::NAN);
+    }
+    let n = episodes.len() as f64;
+    (
+        episodes.iter().map(|e| e.episode_return).sum::<f64>() / n,
+        episodes.iter().map(|e| e.length as f64).sum::<f64>() / n,
+    )
+}
