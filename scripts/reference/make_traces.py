@@ -1,0 +1,515 @@
+"""Records Gymnasium 1.1.1 MuJoCo v4 reference traces (JSON Lines) and checks that they replay.
+
+Each episode: a fresh `gymnasium.make(ID)` (default kwargs), `env.reset(seed=SEED)`, optionally
+`set_state(qpos, qvel)`, then `env.step(action)` until terminated, truncated or a step cap. The
+format is the one of the Walker2d traces (header line, then one line per step); see
+tests/fixtures/REFERENCE_SUITE.md. After writing a file, the episode is replayed on a fresh
+`MjData` set to the header's `init` (qpos, qvel, qacc_warmstart, time) with the recorded actions
+(`ctrl = action; mj_step(nstep=frame_skip); mj_rnePostConstraint`) and every qpos/qvel must
+match bit for bit, else the script fails.
+
+Usage (from the repo root):
+    py="$(scripts/reference/venv.sh)"
+    nice -n 10 "$py" scripts/reference/make_traces.py --out tests/fixtures
+    nice -n 10 "$py" scripts/reference/make_traces.py --out /tmp/t --only Hopper-v4
+    nice -n 10 "$py" scripts/reference/make_traces.py --check-walker /work/shared/reference
+"""
+
+import argparse
+import json
+import os
+import sys
+import warnings
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+
+GYMNASIUM = "1.1.1"
+MUJOCO = "3.17.0"
+
+
+# ---------------------------------------------------------------------------------------------
+# Action patterns. Each is called as policy(env, t, rng) -> float32 array of shape (nu,), with
+# env the unwrapped MujocoEnv (read only). Every action is float32, passed to Gymnasium as float64.
+
+
+def random_uniform(low, high):
+    """Uniform in [low, high] per dimension (bounds may exceed the action space)."""
+
+    def policy(env, t, rng):
+        return rng.uniform(low, high, size=env.model.nu).astype(np.float32)
+
+    return policy
+
+
+def zeros():
+    def policy(env, t, rng):
+        return np.zeros(env.model.nu, dtype=np.float32)
+
+    return policy
+
+
+def pd_hold(kp, kd, first_joint_qpos, first_joint_qvel, target=None):
+    """PD on the actuated joints toward init_qpos (or `target`): a = kp*(q* - q) - kd*qd, clipped to
+    the action space. Actuated joints are qpos[first_joint_qpos:], qvel[first_joint_qvel:]."""
+
+    def policy(env, t, rng):
+        q = env.data.qpos[first_joint_qpos:]
+        qd = env.data.qvel[first_joint_qvel:]
+        q0 = env.init_qpos[first_joint_qpos:] if target is None else np.asarray(target)
+        a = kp * (q0 - q) - kd * qd
+        lo, hi = env.model.actuator_ctrlrange.T
+        return np.clip(a, lo, hi).astype(np.float32)
+
+    return policy
+
+
+def lqr_gain(model, frame_skip, qpos0, Q, R, iters=5000):
+    """Discrete LQR gain K (u = -K [dq; qvel]) for the control held over frame_skip mj_steps,
+    linearised with mjd_transitionFD at qpos0, qvel = 0, ctrl = 0."""
+    data = mujoco.MjData(model)
+    data.qpos[:] = qpos0
+    mujoco.mj_forward(model, data)
+    nx = 2 * model.nv
+    A = np.zeros((nx, nx))
+    B = np.zeros((nx, model.nu))
+    mujoco.mjd_transitionFD(model, data, 1e-6, True, A, B, None, None)
+    Ak, Bk = np.eye(nx), np.zeros_like(B)
+    for _ in range(frame_skip):
+        Bk = A @ Bk + B
+        Ak = A @ Ak
+    P = Q.copy()
+    for _ in range(iters):
+        K = np.linalg.solve(R + Bk.T @ P @ Bk, Bk.T @ P @ Ak)
+        P = Q + Ak.T @ P @ (Ak - Bk @ K)
+    return K
+
+
+def lqr(Qdiag, Rdiag):
+    """LQR balance about the upright init_qpos; the gain is computed on the first call."""
+    cache = {}
+
+    def policy(env, t, rng):
+        if "K" not in cache:
+            cache["K"] = lqr_gain(
+                env.model, env.frame_skip, env.init_qpos, np.diag(Qdiag), np.diag(Rdiag)
+            )
+        x = np.concatenate([env.data.qpos - env.init_qpos, env.data.qvel])
+        a = -cache["K"] @ x
+        lo, hi = env.model.actuator_ctrlrange.T
+        return np.clip(a, lo, hi).astype(np.float32)
+
+    return policy
+
+
+# ---------------------------------------------------------------------------------------------
+# Termination causes (evaluated on the state after the terminating step; Gymnasium's own tests).
+
+
+def hopper_cause(env):
+    z, angle = env.data.qpos[1:3]
+    state = env.state_vector()[2:]
+    causes = []
+    if not np.all(np.logical_and(-100.0 < state, state < 100.0)):
+        causes.append("state")
+    if not 0.7 < z < float("inf"):
+        causes.append("z")
+    if not -0.2 < angle < 0.2:
+        causes.append("angle")
+    return "+".join(causes)
+
+
+def ant_cause(env):
+    state = env.state_vector()
+    if not np.isfinite(state).all():
+        return "not_finite"
+    return "z_low" if state[2] < 0.2 else "z_high"
+
+
+def humanoid_cause(env):
+    return "z_low" if env.data.qpos[2] <= 1.0 else "z_high"
+
+
+def inverted_pendulum_cause(env):
+    ob = np.concatenate([env.data.qpos, env.data.qvel])
+    return "not_finite" if not np.isfinite(ob).all() else "angle"
+
+
+def inverted_double_pendulum_cause(env):
+    return "tip_y"  # site_xpos[0][2] <= 1
+
+
+# ---------------------------------------------------------------------------------------------
+# The suite: per env, (pattern, seed, pattern_params, policy, set_state or None, step cap or None).
+
+
+def ep(pattern, seed, params, policy, set_state=None, cap=None):
+    return dict(pattern=pattern, seed=seed, params=params, policy=policy, set_state=set_state, cap=cap)
+
+
+def uniform_ep(pattern, seed, bound, scale, cap=None, set_state=None):
+    lo, hi = -scale * bound, scale * bound
+    params = {"action_seed": 2000 + seed, "low": lo, "high": hi}
+    return ep(pattern, seed, params, random_uniform(lo, hi), set_state=set_state, cap=cap)
+
+
+def suite():
+    s = {}
+    s["Hopper-v4"] = dict(
+        cause=hopper_cause,
+        episodes=[
+            uniform_ep("random_uniform", 5, 1.0, 1.0),
+            uniform_ep("random_uniform", 17, 1.0, 1.0),
+            uniform_ep("out_of_range_uniform", 31, 1.0, 2.0),
+            ep("pd_stance", 53, {"kp": 1.0, "kd": 0.05}, pd_hold(1.0, 0.05, 3, 3)),
+            ep(
+                "set_state_pd_stance",
+                61,
+                {"kp": 1.0, "kd": 0.05},
+                pd_hold(1.0, 0.05, 3, 3),
+                set_state=([0.0, 1.2, 0.05, -0.1, -0.2, 0.1], [0.3, -0.1, 0.2, 0.5, -0.5, 0.3]),
+            ),
+        ],
+    )
+    s["HalfCheetah-v4"] = dict(
+        cause=None,
+        episodes=[
+            uniform_ep("random_uniform", 5, 1.0, 1.0),
+            uniform_ep("out_of_range_uniform", 31, 1.0, 2.0, cap=200),
+            uniform_ep(
+                "set_state_random_uniform",
+                61,
+                1.0,
+                1.0,
+                cap=200,
+                set_state=(
+                    [0.0, 0.2, 2.5, 0.3, -0.4, 0.5, -0.3, 0.2, -0.1],
+                    [1.0, -0.5, 3.0, 2.0, -2.0, 1.0, -1.0, 3.0, -3.0],
+                ),
+            ),
+        ],
+    )
+    ant_q = [0.0, 0.0, 0.75, np.cos(0.1), np.sin(0.1), 0.0, 0.0, 0.3, 0.6, -0.3, -0.6, 0.3, -0.6, -0.3, 0.6]
+    s["Ant-v4"] = dict(
+        cause=ant_cause,
+        episodes=[
+            uniform_ep("random_uniform", 5, 1.0, 1.0),
+            uniform_ep("out_of_range_uniform", 31, 1.0, 2.0, cap=300),
+            uniform_ep(
+                "set_state_random_uniform",
+                61,
+                1.0,
+                1.0,
+                cap=300,
+                set_state=(ant_q, [0.5, -0.3, 1.0, 0.2, -0.1, 0.3] + [1.0, -1.0] * 4),
+            ),
+            uniform_ep(
+                "set_state_falling_random_uniform",
+                67,
+                1.0,
+                1.0,
+                set_state=([0.0, 0.0, 1.3, 1.0, 0.0, 0.0, 0.0] + ant_q[7:], [0.0] * 14),
+            ),
+        ],
+    )
+    hum_q = [0.0, 0.0, 1.4, 1.0, 0.0, 0.0, 0.0] + [0.0] * 17
+    hum_q_set = [0.1, -0.1, 1.35, np.cos(0.05), 0.0, np.sin(0.05), 0.0] + [0.05, -0.05, 0.1] + [0.0] * 14
+    hum_v_set = [0.5, 0.0, -0.2, 0.1, -0.1, 0.2] + [0.3, -0.3] * 8 + [0.1]
+    s["Humanoid-v4"] = dict(
+        cause=humanoid_cause,
+        episodes=[
+            uniform_ep("random_uniform", 5, 0.4, 1.0),
+            uniform_ep("random_uniform", 17, 0.4, 1.0),
+            uniform_ep("out_of_range_uniform", 31, 0.4, 2.0),
+            uniform_ep("set_state_random_uniform", 61, 0.4, 1.0, set_state=(hum_q_set, hum_v_set)),
+            ep("zeros", 53, {}, zeros()),
+        ],
+    )
+    s["HumanoidStandup-v4"] = dict(
+        cause=None,
+        episodes=[
+            uniform_ep("random_uniform", 5, 0.4, 1.0, cap=200),
+            uniform_ep("out_of_range_uniform", 31, 0.4, 2.0, cap=100),
+            uniform_ep(
+                "set_state_random_uniform",
+                61,
+                0.4,
+                1.0,
+                cap=100,
+                set_state=([0.0, 0.0, 0.2, np.cos(0.3), 0.0, np.sin(0.3), 0.0] + [0.0] * 17, [0.0] * 23),
+            ),
+        ],
+    )
+    s["Swimmer-v4"] = dict(
+        cause=None,
+        episodes=[
+            uniform_ep("random_uniform", 5, 1.0, 1.0),
+            uniform_ep("out_of_range_uniform", 31, 1.0, 2.0, cap=300),
+            uniform_ep(
+                "set_state_random_uniform",
+                61,
+                1.0,
+                1.0,
+                cap=300,
+                set_state=([0.5, -0.5, 1.0, 0.8, -0.8], [0.2, 0.1, -0.5, 1.0, -1.0]),
+            ),
+        ],
+    )
+    s["InvertedPendulum-v4"] = dict(
+        cause=inverted_pendulum_cause,
+        episodes=[
+            uniform_ep("random_uniform", 5, 3.0, 1.0),
+            uniform_ep("random_uniform", 17, 3.0, 1.0),
+            uniform_ep("out_of_range_uniform", 31, 3.0, 2.0),
+            ep("lqr", 53, {"q": [1.0, 10.0, 0.1, 0.1], "r": [1.0]}, lqr([1.0, 10.0, 0.1, 0.1], [1.0])),
+            ep(
+                "set_state_lqr",
+                61,
+                {"q": [1.0, 10.0, 0.1, 0.1], "r": [1.0]},
+                lqr([1.0, 10.0, 0.1, 0.1], [1.0]),
+                set_state=([0.3, 0.1], [-0.2, 0.3]),
+            ),
+        ],
+    )
+    idp_q, idp_r = [1.0, 10.0, 10.0, 0.1, 0.1, 0.1], [1.0]
+    s["InvertedDoublePendulum-v4"] = dict(
+        cause=inverted_double_pendulum_cause,
+        episodes=[
+            uniform_ep("random_uniform", 5, 1.0, 1.0),
+            uniform_ep("random_uniform", 17, 1.0, 1.0),
+            uniform_ep("out_of_range_uniform", 31, 1.0, 2.0),
+            ep("lqr", 53, {"q": idp_q, "r": idp_r}, lqr(idp_q, idp_r)),
+            ep(
+                "set_state_lqr",
+                61,
+                {"q": idp_q, "r": idp_r},
+                lqr(idp_q, idp_r),
+                set_state=([0.2, 0.05, -0.05], [0.0, 0.1, -0.1]),
+            ),
+        ],
+    )
+    s["Reacher-v4"] = dict(
+        cause=None,
+        episodes=[
+            uniform_ep("random_uniform", 5, 1.0, 1.0),
+            uniform_ep("random_uniform", 17, 1.0, 1.0),
+            uniform_ep("out_of_range_uniform", 31, 1.0, 2.0),
+            uniform_ep(
+                "set_state_random_uniform",
+                61,
+                1.0,
+                1.0,
+                set_state=([2.0, -1.5, 0.1, -0.15], [1.0, -2.0, 0.0, 0.0]),
+            ),
+        ],
+    )
+    return s
+
+
+# ---------------------------------------------------------------------------------------------
+
+
+def jsonable(v):
+    if isinstance(v, np.ndarray):
+        return [jsonable(x) for x in v.tolist()]
+    if isinstance(v, (list, tuple)):
+        return [jsonable(x) for x in v]
+    if isinstance(v, dict):
+        return {k: jsonable(x) for k, x in v.items()}
+    if isinstance(v, (bool, np.bool_)):
+        return bool(v)
+    if isinstance(v, (int, np.integer)):
+        return int(v)
+    if isinstance(v, (float, np.floating)):
+        return float(v)
+    return v
+
+
+def dumps(obj):
+    return json.dumps(jsonable(obj), separators=(",", ":"), allow_nan=False)
+
+
+def record(env_id, spec, episode):
+    env = gym.make(env_id)
+    u = env.unwrapped
+    obs, _ = env.reset(seed=episode["seed"])
+    set_state = episode["set_state"] is not None
+    if set_state:
+        qpos, qvel = (np.array(x, dtype=np.float64) for x in episode["set_state"])
+        u.set_state(qpos, qvel)
+        obs = u._get_obs()
+    obs0 = obs
+    init = {
+        "qpos": u.data.qpos.copy(),
+        "qvel": u.data.qvel.copy(),
+        "qacc_warmstart": u.data.qacc_warmstart.copy(),
+        "time": float(u.data.time),
+        "set_state": set_state,
+    }
+    # The whole integration state right after reset: anything beyond qpos/qvel/qacc_warmstart/time
+    # that is not at its mj_resetData value would have to go into `init` too.
+    extra = integration_state_extra(u.model, u.data)
+    if extra:
+        raise SystemExit(f"{env_id}: state beyond init after reset: {extra}")
+    policy = episode["policy"]
+    rng = np.random.default_rng(episode["params"].get("action_seed", 2000 + episode["seed"]))
+    steps = []
+    end, cause = "capped", None
+    t = 0
+    while True:
+        a32 = policy(u, t, rng)
+        assert a32.dtype == np.float32 and a32.shape == (u.model.nu,)
+        action = a32.astype(np.float64)
+        obs, reward, terminated, truncated, info = env.step(action)
+        steps.append(
+            {
+                "t": t,
+                "action": action,
+                "obs": obs,
+                "reward": reward,
+                "terminated": terminated,
+                "truncated": truncated,
+                "info": info,
+                "qpos": u.data.qpos.copy(),
+                "qvel": u.data.qvel.copy(),
+            }
+        )
+        t += 1
+        if terminated or truncated:
+            end = "terminated" if terminated else "truncated"
+            if terminated:
+                cause = spec["cause"](u)
+            break
+        if episode["cap"] is not None and t >= episode["cap"]:
+            break
+    header = {
+        "env": env_id,
+        "gymnasium": GYMNASIUM,
+        "mujoco": MUJOCO,
+        "seed": episode["seed"],
+        "pattern": episode["pattern"],
+        "pattern_params": episode["params"],
+        "init": init,
+        "obs0": obs0,
+        "n_steps": len(steps),
+        "end": end,
+        "termination_cause": cause,
+    }
+    env.close()
+    return header, steps, u.fullpath, u.frame_skip
+
+
+def integration_state_extra(model, data):
+    """Fields of mjSTATE_INTEGRATION other than time/qpos/qvel/qacc_warmstart that differ from a
+    freshly made MjData (act, mocap, userdata, qfrc_applied, xfrc_applied, eq_active, ctrl)."""
+    fresh = mujoco.MjData(model)
+    out = []
+    for name in ["act", "ctrl", "qfrc_applied", "xfrc_applied", "mocap_pos", "mocap_quat", "userdata", "eq_active"]:
+        a, b = getattr(data, name), getattr(fresh, name)
+        if a.size and not np.array_equal(a, b):
+            out.append(name)
+    return out
+
+
+def replay(xml_path, frame_skip, header, steps):
+    """Replays the episode on a fresh MjData set to `init`; returns the first mismatching step or
+    None. Checks qpos and qvel bit for bit (float64 bit patterns)."""
+    model = mujoco.MjModel.from_xml_path(xml_path)
+    data = mujoco.MjData(model)
+    init = header["init"]
+    data.qpos[:] = init["qpos"]
+    data.qvel[:] = init["qvel"]
+    data.qacc_warmstart[:] = init["qacc_warmstart"]
+    data.time = init["time"]
+    mujoco.mj_forward(model, data)
+    for s in steps:
+        data.ctrl[:] = s["action"]
+        mujoco.mj_step(model, data, nstep=frame_skip)
+        mujoco.mj_rnePostConstraint(model, data)
+        if data.qpos.tobytes() != np.asarray(s["qpos"]).tobytes() or data.qvel.tobytes() != np.asarray(
+            s["qvel"]
+        ).tobytes():
+            return s["t"]
+    return None
+
+
+def file_name(env_id, index, pattern, seed):
+    short = env_id.split("-")[0].lower()
+    return f"{short}_{index:02d}_{pattern}_seed{seed}.jsonl"
+
+
+def write(path, header, steps):
+    text = dumps(header) + "\n" + "".join(dumps(s) + "\n" for s in steps)
+    # Round trip: what the file says parses back to the very same float64 bits.
+    for line, obj in zip(text.splitlines()[1:], steps):
+        back = json.loads(line)
+        assert np.asarray(back["qpos"]).tobytes() == np.asarray(obj["qpos"]).tobytes()
+    with open(path, "w") as f:
+        f.write(text)
+    return len(text)
+
+
+def run_env(env_id, spec, out):
+    rows = []
+    for i, episode in enumerate(spec["episodes"]):
+        header, steps, xml, frame_skip = record(env_id, spec, episode)
+        bad = replay(xml, frame_skip, header, steps)
+        if bad is not None:
+            raise SystemExit(f"{env_id} episode {i}: replay from init differs at step {bad}")
+        name = file_name(env_id, i, episode["pattern"], episode["seed"])
+        size = write(os.path.join(out, name), header, steps)
+        rows.append((name, header["n_steps"], header["end"], header["termination_cause"], size))
+        print(f"{name}: {header['n_steps']} steps, {header['end']}, cause {header['termination_cause']}, "
+              f"{size} bytes, replay bitwise ok", flush=True)
+    return rows
+
+
+def check_walker(ref_dir):
+    """Regenerates the first four Walker2d traces (random/out-of-range uniform) with this script's
+    conventions and compares them byte for byte with the existing files."""
+    spec = {"cause": None, "episodes": []}
+    for i, (pattern, seed, scale) in enumerate(
+        [("random_uniform", 5, 1.0), ("random_uniform", 17, 1.0), ("random_uniform", 29, 1.0),
+         ("out_of_range_uniform", 31, 2.0)]
+    ):
+        def cause(env):
+            z, angle = env.data.qpos[1:3]
+            c = [n for n, ok in (("z", 0.8 < z < 2.0), ("angle", -1.0 < angle < 1.0)) if not ok]
+            return "+".join(c)
+
+        spec["cause"] = cause
+        episode = uniform_ep(pattern, seed, 1.0, scale)
+        header, steps, _, _ = record("Walker2d-v4", spec, episode)
+        name = file_name("Walker2d-v4", i, pattern, seed)
+        mine = dumps(header) + "\n" + "".join(dumps(s) + "\n" for s in steps)
+        theirs = open(os.path.join(ref_dir, name)).read()
+        print(f"{name}: {'identical' if mine == theirs else 'DIFFERENT'}")
+        if mine != theirs:
+            raise SystemExit(1)
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--out", default="tests/fixtures", help="folder the .jsonl files go to")
+    p.add_argument("--only", action="append", help="record only this env id (repeatable)")
+    p.add_argument("--check-walker", metavar="DIR", help="compare with DIR's walker2d_0[0-3] traces")
+    args = p.parse_args()
+    warnings.filterwarnings("ignore")  # v4 deprecation notices
+    if gym.__version__ != GYMNASIUM or mujoco.__version__ != MUJOCO:
+        raise SystemExit(f"need gymnasium {GYMNASIUM} and mujoco {MUJOCO}, have {gym.__version__} "
+                         f"and {mujoco.__version__} (use scripts/reference/venv.sh)")
+    if args.check_walker:
+        check_walker(args.check_walker)
+        return
+    os.makedirs(args.out, exist_ok=True)
+    total = 0
+    for env_id, spec in suite().items():
+        if args.only and env_id not in args.only:
+            continue
+        total += sum(r[4] for r in run_env(env_id, spec, args.out))
+    print(f"total {total} bytes")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
