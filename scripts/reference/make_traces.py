@@ -65,24 +65,34 @@ def pd_hold(kp, kd, first_joint_qpos, first_joint_qvel, target=None):
     return policy
 
 
-def lqr_gain(model, frame_skip, qpos0, Q, R, iters=5000):
-    """Discrete LQR gain K (u = -K [dq; qvel]) for the control held over frame_skip mj_steps,
-    linearised with mjd_transitionFD at qpos0, qvel = 0, ctrl = 0."""
-    data = mujoco.MjData(model)
-    data.qpos[:] = qpos0
-    mujoco.mj_forward(model, data)
-    nx = 2 * model.nv
-    A = np.zeros((nx, nx))
-    B = np.zeros((nx, model.nu))
-    mujoco.mjd_transitionFD(model, data, 1e-6, True, A, B, None, None)
-    Ak, Bk = np.eye(nx), np.zeros_like(B)
-    for _ in range(frame_skip):
-        Bk = A @ Bk + B
-        Ak = A @ Ak
+def lqr_gain(model, frame_skip, qpos0, Q, R, iters=5000, eps=1e-6):
+    """Discrete LQR gain K (u = -K [qpos - qpos0; qvel]) for the control held over frame_skip
+    mj_steps, linearised by central differences of one env step at qpos0, qvel = 0, ctrl = 0
+    (own differences: mjd_transitionFD does not support RK4). Hinge/slide joints only (nq == nv)."""
+    assert model.nq == model.nv
+    nx, nu = 2 * model.nv, model.nu
+
+    def step(x, u):
+        data = mujoco.MjData(model)
+        data.qpos[:], data.qvel[:] = x[: model.nq], x[model.nq :]
+        data.qpos[:] += qpos0
+        data.ctrl[:] = u
+        mujoco.mj_step(model, data, nstep=frame_skip)
+        return np.concatenate([data.qpos - qpos0, data.qvel])
+
+    A, B = np.zeros((nx, nx)), np.zeros((nx, nu))
+    for i in range(nx):
+        d = np.zeros(nx)
+        d[i] = eps
+        A[:, i] = (step(d, np.zeros(nu)) - step(-d, np.zeros(nu))) / (2 * eps)
+    for i in range(nu):
+        d = np.zeros(nu)
+        d[i] = eps
+        B[:, i] = (step(np.zeros(nx), d) - step(np.zeros(nx), -d)) / (2 * eps)
     P = Q.copy()
     for _ in range(iters):
-        K = np.linalg.solve(R + Bk.T @ P @ Bk, Bk.T @ P @ Ak)
-        P = Q + Ak.T @ P @ (Ak - Bk @ K)
+        K = np.linalg.solve(R + B.T @ P @ B, B.T @ P @ A)
+        P = Q + A.T @ P @ (A - B @ K)
     return K
 
 
@@ -211,6 +221,9 @@ def suite():
                 1.0,
                 set_state=([0.0, 0.0, 1.3, 1.0, 0.0, 0.0, 0.0] + ant_q[7:], [0.0] * 14),
             ),
+            # Full-range random actions make the Ant jump above z = 1 within ~50-200 steps; at half
+            # range this seed walks to the time limit.
+            uniform_ep("half_range_uniform", 29, 1.0, 0.5),
         ],
     )
     hum_q = [0.0, 0.0, 1.4, 1.0, 0.0, 0.0, 0.0] + [0.0] * 17
@@ -412,9 +425,10 @@ def integration_state_extra(model, data):
     return out
 
 
-def replay(xml_path, frame_skip, header, steps):
+def replay(xml_path, frame_skip, header, steps, forward=True):
     """Replays the episode on a fresh MjData set to `init`; returns the first mismatching step or
-    None. Checks qpos and qvel bit for bit (float64 bit patterns)."""
+    None. Checks qpos and qvel bit for bit (float64 bit patterns). `forward`: call mj_forward after
+    setting the state, as set_state does (mj_step does not need it for qpos/qvel)."""
     model = mujoco.MjModel.from_xml_path(xml_path)
     data = mujoco.MjData(model)
     init = header["init"]
@@ -422,7 +436,8 @@ def replay(xml_path, frame_skip, header, steps):
     data.qvel[:] = init["qvel"]
     data.qacc_warmstart[:] = init["qacc_warmstart"]
     data.time = init["time"]
-    mujoco.mj_forward(model, data)
+    if forward:
+        mujoco.mj_forward(model, data)
     for s in steps:
         data.ctrl[:] = s["action"]
         mujoco.mj_step(model, data, nstep=frame_skip)
@@ -457,11 +472,13 @@ def run_env(env_id, spec, out):
         bad = replay(xml, frame_skip, header, steps)
         if bad is not None:
             raise SystemExit(f"{env_id} episode {i}: replay from init differs at step {bad}")
+        if replay(xml, frame_skip, header, steps, forward=False) is not None:
+            raise SystemExit(f"{env_id} episode {i}: replay without mj_forward after init differs")
         name = file_name(env_id, i, episode["pattern"], episode["seed"])
         size = write(os.path.join(out, name), header, steps)
         rows.append((name, header["n_steps"], header["end"], header["termination_cause"], size))
         print(f"{name}: {header['n_steps']} steps, {header['end']}, cause {header['termination_cause']}, "
-              f"{size} bytes, replay bitwise ok", flush=True)
+              f"{size} bytes, replay bitwise ok (with and without mj_forward after init)", flush=True)
     return rows
 
 
