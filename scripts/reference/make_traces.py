@@ -50,14 +50,14 @@ def zeros():
     return policy
 
 
-def pd_hold(kp, kd, first_joint_qpos, first_joint_qvel, target=None):
-    """PD on the actuated joints toward init_qpos (or `target`): a = kp*(q* - q) - kd*qd, clipped to
-    the action space. Actuated joints are qpos[first_joint_qpos:], qvel[first_joint_qvel:]."""
+def pd_hold(kp, kd, first_joint_qpos, first_joint_qvel):
+    """PD on the actuated joints toward init_qpos: a = kp*(q0 - q) - kd*qd, clipped to the action
+    space. Actuated joints are qpos[first_joint_qpos:], qvel[first_joint_qvel:]."""
 
     def policy(env, t, rng):
         q = env.data.qpos[first_joint_qpos:]
         qd = env.data.qvel[first_joint_qvel:]
-        q0 = env.init_qpos[first_joint_qpos:] if target is None else np.asarray(target)
+        q0 = env.init_qpos[first_joint_qpos:]
         a = kp * (q0 - q) - kd * qd
         lo, hi = env.model.actuator_ctrlrange.T
         return np.clip(a, lo, hi).astype(np.float32)
@@ -114,7 +114,8 @@ def lqr(Qdiag, Rdiag):
 
 
 # ---------------------------------------------------------------------------------------------
-# Termination causes (evaluated on the state after the terminating step; Gymnasium's own tests).
+# Termination causes: which of the env's health conditions failed, on the state after the
+# terminating step (the conditions are copied from the env's is_healthy / step).
 
 
 def hopper_cause(env):
@@ -221,12 +222,11 @@ def suite():
                 1.0,
                 set_state=([0.0, 0.0, 1.3, 1.0, 0.0, 0.0, 0.0] + ant_q[7:], [0.0] * 14),
             ),
-            # Full-range random actions make the Ant jump above z = 1 within ~50-200 steps; at half
-            # range this seed walks to the time limit.
+            # Full-range random actions make the Ant jump above z = 1 (within 50-550 steps in the
+            # seeds tried); at half range this seed walks to the time limit.
             uniform_ep("half_range_uniform", 29, 1.0, 0.5),
         ],
     )
-    hum_q = [0.0, 0.0, 1.4, 1.0, 0.0, 0.0, 0.0] + [0.0] * 17
     hum_q_set = [0.1, -0.1, 1.35, np.cos(0.05), 0.0, np.sin(0.05), 0.0] + [0.05, -0.05, 0.1] + [0.0] * 14
     hum_v_set = [0.5, 0.0, -0.2, 0.1, -0.1, 0.2] + [0.3, -0.3] * 8 + [0.1]
     s["Humanoid-v4"] = dict(
@@ -236,6 +236,8 @@ def suite():
             uniform_ep("random_uniform", 17, 0.4, 1.0),
             uniform_ep("out_of_range_uniform", 31, 0.4, 2.0),
             uniform_ep("set_state_random_uniform", 61, 0.4, 1.0, set_state=(hum_q_set, hum_v_set)),
+            # The longest Humanoid episode found: nothing simple stands to the time limit (see
+            # REFERENCE_SUITE.md).
             ep("zeros", 53, {}, zeros()),
         ],
     )
@@ -455,11 +457,11 @@ def file_name(env_id, index, pattern, seed):
 
 
 def write(path, header, steps):
-    text = dumps(header) + "\n" + "".join(dumps(s) + "\n" for s in steps)
-    # Round trip: what the file says parses back to the very same float64 bits.
-    for line, obj in zip(text.splitlines()[1:], steps):
-        back = json.loads(line)
-        assert np.asarray(back["qpos"]).tobytes() == np.asarray(obj["qpos"]).tobytes()
+    lines = [dumps(header)] + [dumps(s) for s in steps]
+    for line in lines:
+        # Every float round-trips: parsing the line and writing it again gives the same text.
+        assert dumps(json.loads(line)) == line, line[:80]
+    text = "".join(line + "\n" for line in lines)
     with open(path, "w") as f:
         f.write(text)
     return len(text)
@@ -469,13 +471,17 @@ def run_env(env_id, spec, out):
     rows = []
     for i, episode in enumerate(spec["episodes"]):
         header, steps, xml, frame_skip = record(env_id, spec, episode)
-        bad = replay(xml, frame_skip, header, steps)
-        if bad is not None:
-            raise SystemExit(f"{env_id} episode {i}: replay from init differs at step {bad}")
-        if replay(xml, frame_skip, header, steps, forward=False) is not None:
-            raise SystemExit(f"{env_id} episode {i}: replay without mj_forward after init differs")
         name = file_name(env_id, i, episode["pattern"], episode["seed"])
-        size = write(os.path.join(out, name), header, steps)
+        path = os.path.join(out, name)
+        size = write(path, header, steps)
+        # Replayed from the file as written, as a parity test would read it.
+        with open(path) as f:
+            parsed = [json.loads(line) for line in f]
+        for forward in (True, False):
+            bad = replay(xml, frame_skip, parsed[0], parsed[1:], forward=forward)
+            if bad is not None:
+                raise SystemExit(f"{name}: replay from init (mj_forward after init: {forward}) "
+                                 f"differs at step {bad}")
         rows.append((name, header["n_steps"], header["end"], header["termination_cause"], size))
         print(f"{name}: {header['n_steps']} steps, {header['end']}, cause {header['termination_cause']}, "
               f"{size} bytes, replay bitwise ok (with and without mj_forward after init)", flush=True)
@@ -513,6 +519,8 @@ def main():
     p.add_argument("--check-walker", metavar="DIR", help="compare with DIR's walker2d_0[0-3] traces")
     args = p.parse_args()
     warnings.filterwarnings("ignore")  # v4 deprecation notices
+    # MuJoCo's warnings (half_cheetah.xml's deprecated settotalmass) to stderr, not MUJOCO_LOG.TXT.
+    mujoco.set_mju_user_warning(lambda msg: print(f"mujoco warning: {msg}", file=sys.stderr))
     if gym.__version__ != GYMNASIUM or mujoco.__version__ != MUJOCO:
         raise SystemExit(f"need gymnasium {GYMNASIUM} and mujoco {MUJOCO}, have {gym.__version__} "
                          f"and {mujoco.__version__} (use scripts/reference/venv.sh)")
