@@ -113,6 +113,140 @@ def lqr(Qdiag, Rdiag):
     return policy
 
 
+def bisect(f, lo, hi, iters=60):
+    """A root of f in [lo, hi], where f changes sign."""
+    f_lo = f(lo)
+    for _ in range(iters):
+        mid = (lo + hi) / 2
+        f_mid = f(mid)
+        if (f_mid > 0) == (f_lo > 0):
+            lo, f_lo = mid, f_mid
+        else:
+            hi = mid
+    return (lo + hi) / 2
+
+
+def humanoid_stance(model, knee=-0.1):
+    """A standing equilibrium of Humanoid-v4: init_qpos with both knees at `knee`, both hip_y
+    angles chosen so that the pitch residual of the inverse dynamics vanishes (the centre of mass
+    over the feet) and the torso height so that the vertical residual vanishes (the feet carry the
+    weight); ctrl0 is the control that holds it (least squares on the actuator moments)."""
+    data = mujoco.MjData(model)
+
+    def qpos_adr(name):
+        return model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)]
+
+    def inverse(q):
+        data.qpos[:], data.qvel[:], data.qacc[:] = q, 0.0, 0.0
+        mujoco.mj_inverse(model, data)
+        return data.qfrc_inverse.copy()
+
+    def pose(hip):
+        q = data.qpos.copy()
+        q[:] = model.qpos0
+        for side in ("right", "left"):
+            q[qpos_adr(side + "_knee")] = knee
+            q[qpos_adr(side + "_hip_y")] = hip
+        return q
+
+    def on_feet(q):
+        def vertical(z):
+            qz = q.copy()
+            qz[2] = z
+            return inverse(qz)[2]
+
+        zs = np.linspace(1.1, 1.45, 351)
+        vals = [vertical(z) for z in zs]
+        k = next(i for i in range(len(zs) - 1) if (vals[i] > 0) != (vals[i + 1] > 0))
+        q = q.copy()
+        q[2] = bisect(vertical, zs[k], zs[k + 1])
+        return q
+
+    hip = bisect(lambda h: inverse(on_feet(pose(h)))[4], -0.3, 0.1, iters=40)
+    qeq = on_feet(pose(hip))
+    qfrc = inverse(qeq)
+    mujoco.mj_forward(model, data)
+    moment = np.zeros((model.nu, model.nv))
+    mujoco.mju_sparse2dense(moment, data.actuator_moment, data.moment_rownnz, data.moment_rowadr,
+                            data.moment_colind)
+    ctrl0 = np.linalg.lstsq(moment.T, qfrc, rcond=None)[0]
+    return qeq, ctrl0
+
+
+def free_lqr_gain(model, frame_skip, qeq, ctrl0, Q, R, eps=1e-4, iters=20000):
+    """Discrete LQR gain (u = ctrl0 - K [dq; qvel], dq = qpos - qeq in the tangent space) from
+    central differences of one env step at (qeq, 0, ctrl0). eps = 1e-4: with 1e-6 the Humanoid's
+    PGS contact solution makes the differences too rough and the loop drifts off after ~400 steps."""
+    nv, nu = model.nv, model.nu
+
+    def step(x, u):
+        data = mujoco.MjData(model)
+        q = qeq.copy()
+        mujoco.mj_integratePos(model, q, x[:nv], 1.0)
+        data.qpos[:], data.qvel[:], data.ctrl[:] = q, x[nv:], u
+        mujoco.mj_step(model, data, nstep=frame_skip)
+        dq = np.zeros(nv)
+        mujoco.mj_differentiatePos(model, dq, 1.0, qeq, data.qpos)
+        return np.concatenate([dq, data.qvel])
+
+    A, B = np.zeros((2 * nv, 2 * nv)), np.zeros((2 * nv, nu))
+    for i in range(2 * nv):
+        d = np.zeros(2 * nv)
+        d[i] = eps
+        A[:, i] = (step(d, ctrl0) - step(-d, ctrl0)) / (2 * eps)
+    for i in range(nu):
+        d = np.zeros(nu)
+        d[i] = eps
+        B[:, i] = (step(np.zeros(2 * nv), ctrl0 + d) - step(np.zeros(2 * nv), ctrl0 - d)) / (2 * eps)
+    P = Q.copy()
+    for _ in range(iters):
+        K = np.linalg.solve(R + B.T @ P @ B, B.T @ P @ A)
+        P_next = Q + A.T @ P @ (A - B @ K)
+        done = np.abs(P_next - P).max() < 1e-9 * np.abs(P).max()
+        P = P_next
+        if done:
+            break
+    return K
+
+
+HUMANOID_STAND = {"knee": -0.1, "q_xy": 1.0, "q_z": 10.0, "q_rot": 100.0, "q_joints": 1.0,
+                  "q_vel": 1.0, "r": 1.0, "fd_eps": 1e-4, "qvel_noise": 0.005, "noise_seed": 4073}
+
+
+def humanoid_stand():
+    """(set_state, policy) for Humanoid-v4: start at humanoid_stance's equilibrium with qvel ~
+    U(-0.005, 0.005) and balance it with LQR. It stands to the 1000-step limit from such starts
+    (6 of 6 noise seeds tried; with U(-0.01, 0.01) only about half do, and from the reset pose,
+    0.1 m above the stance with straight knees, it falls within ~70 steps)."""
+    p = HUMANOID_STAND
+    cache = {}
+
+    def solve(env):
+        if "K" not in cache:
+            m = env.model
+            qeq, ctrl0 = humanoid_stance(m, p["knee"])
+            Q = np.diag([p["q_xy"]] * 2 + [p["q_z"]] + [p["q_rot"]] * 3 + [p["q_joints"]] * (m.nv - 6)
+                        + [p["q_vel"]] * m.nv)
+            K = free_lqr_gain(m, env.frame_skip, qeq, ctrl0, Q, p["r"] * np.eye(m.nu), eps=p["fd_eps"])
+            cache.update(qeq=qeq, ctrl0=ctrl0, K=K)
+        return cache
+
+    def set_state(env):
+        c = solve(env)
+        noise = np.random.default_rng(p["noise_seed"]).uniform(-p["qvel_noise"], p["qvel_noise"], env.model.nv)
+        return c["qeq"], noise
+
+    def policy(env, t, rng):
+        c = solve(env)
+        dq = np.zeros(env.model.nv)
+        mujoco.mj_differentiatePos(env.model, dq, 1.0, c["qeq"], env.data.qpos)
+        a = c["ctrl0"] - c["K"] @ np.concatenate([dq, env.data.qvel])
+        lo, hi = env.model.actuator_ctrlrange.T
+        return np.clip(a, lo, hi).astype(np.float32)
+
+    return set_state, policy
+
+
 # ---------------------------------------------------------------------------------------------
 # Termination causes: which of the env's health conditions failed, on the state after the
 # terminating step (the conditions are copied from the env's is_healthy / step).
@@ -229,6 +363,7 @@ def suite():
     )
     hum_q_set = [0.1, -0.1, 1.35, np.cos(0.05), 0.0, np.sin(0.05), 0.0] + [0.05, -0.05, 0.1] + [0.0] * 14
     hum_v_set = [0.5, 0.0, -0.2, 0.1, -0.1, 0.2] + [0.3, -0.3] * 8 + [0.1]
+    stand_state, stand_policy = humanoid_stand()
     s["Humanoid-v4"] = dict(
         cause=humanoid_cause,
         episodes=[
@@ -236,9 +371,9 @@ def suite():
             uniform_ep("random_uniform", 17, 0.4, 1.0),
             uniform_ep("out_of_range_uniform", 31, 0.4, 2.0),
             uniform_ep("set_state_random_uniform", 61, 0.4, 1.0, set_state=(hum_q_set, hum_v_set)),
-            # The longest Humanoid episode found: nothing simple stands to the time limit (see
-            # REFERENCE_SUITE.md).
             ep("zeros", 53, {}, zeros()),
+            # Stands to the time limit; capped at 600 steps (~4.4 MB) to keep the file small.
+            ep("set_state_lqr_stand", 73, HUMANOID_STAND, stand_policy, set_state=stand_state, cap=600),
         ],
     )
     s["HumanoidStandup-v4"] = dict(
@@ -351,7 +486,9 @@ def record(env_id, spec, episode):
     obs, _ = env.reset(seed=episode["seed"])
     set_state = episode["set_state"] is not None
     if set_state:
-        qpos, qvel = (np.array(x, dtype=np.float64) for x in episode["set_state"])
+        chosen = episode["set_state"]
+        chosen = chosen(u) if callable(chosen) else chosen
+        qpos, qvel = (np.array(x, dtype=np.float64) for x in chosen)
         u.set_state(qpos, qvel)
         obs = u._get_obs()
     obs0 = obs
