@@ -21,7 +21,8 @@ fi
 
 py="${PYTHON:-$(command -v python3.11 || command -v python3 || true)}"
 [ -n "$py" ] || fail "no python3 found; install Python 3.11 (or set PYTHON) and rerun"
-ver="$("$py" -c 'import sys; print("%d.%d" % sys.version_info[:2])')"
+ver="$("$py" -c 'import sys; print("%d.%d" % sys.version_info[:2])' 2>/dev/null)" \
+    || fail "cannot run $py; install Python 3.11 (or set PYTHON to a python3.11) and rerun"
 [ "$ver" = "3.11" ] || fail "$py is Python $ver; the pins in $req are for 3.11 (set PYTHON to a python3.11)"
 
 rm -f "$stamp"
