@@ -82,6 +82,32 @@ fn bad_input_fails_in_one_line_and_leaves_no_run_dir() {
 }
 
 #[test]
+fn argument_errors_keep_clap_detail_on_one_line() {
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &["plot"],
+            "cinder: the following required arguments were not provided: --group \
+             <LABEL=FOLDER>, --out <FILE> (see `cinder plot --help`)",
+        ),
+        (
+            &["train", "--confg", "x.toml"],
+            "cinder: unexpected argument '--confg' found; a similar argument exists: \
+             '--config' (see `cinder train --help`)",
+        ),
+        (
+            &["trian"],
+            "cinder: unrecognized subcommand 'trian'; a similar subcommand exists: 'train' \
+             (see `cinder --help`)",
+        ),
+    ];
+    for (args, want) in cases {
+        let out = cinder(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert_eq!(String::from_utf8_lossy(&out.stderr), format!("{want}\n"), "{args:?}");
+    }
+}
+
+#[test]
 fn a_run_writes_logs_checkpoints_and_eval_reproduces_them() {
     let dir = short_run("run", "3");
     for f in [
