@@ -9,9 +9,8 @@ use clap::{Args, Parser, Subcommand};
 
 use crate::plot::learning_curves_svg;
 use crate::report::{RunCurve, RunGroup, markdown_table};
-use cinder::checkpoint::Checkpoint;
 use cinder::config::Config;
-use cinder::eval::evaluate;
+use cinder::policy::Policy;
 use cinder::train::{TrainError, TrainOptions, build_venv, eval_seed, train};
 
 /// On-policy deep RL (A2C, PPO) in Rust: train, evaluate and benchmark agents.
@@ -37,6 +36,18 @@ enum Command {
     Bench(BenchArgs),
     /// Learning curves of groups of runs (mean and min–max over seeds) as an SVG.
     Plot(PlotArgs),
+    /// Write a checkpoint's deterministic policy as an ONNX model.
+    Export(ExportArgs),
+}
+
+#[derive(Debug, Args)]
+struct ExportArgs {
+    /// A checkpoint folder: RUN/last, RUN/best or RUN/checkpoints/step_N.
+    #[arg(long, value_name = "PATH")]
+    checkpoint: PathBuf,
+    /// The ONNX file to write.
+    #[arg(short = 'o', long = "output", value_name = "FILE")]
+    output: PathBuf,
 }
 
 #[derive(Debug, Args)]
@@ -159,6 +170,7 @@ pub fn run(cli: Cli) -> Result<(), String> {
         (Some(Command::Report(args)), _) => run_report(args),
         (Some(Command::Bench(args)), _) => run_bench(args),
         (Some(Command::Plot(args)), _) => run_plot(args),
+        (Some(Command::Export(args)), _) => run_export(args),
         (None, None) => Err("nothing to do: give --config FILE, or see `cinder --help`".into()),
     }
 }
@@ -282,15 +294,15 @@ fn check_fresh_run_dir(dir: &Path) -> Result<(), String> {
 }
 
 fn run_eval(args: EvalArgs) -> Result<(), String> {
-    let ckpt = Checkpoint::open(&args.checkpoint).map_err(|e| e.to_string())?;
-    let config = ckpt.config.clone();
+    let mut policy = Policy::load(&args.checkpoint).map_err(|e| e.to_string())?;
+    let ckpt = policy.checkpoint().clone();
+    let config = &ckpt.config;
     let episodes = args.episodes.unwrap_or(config.eval.episodes);
     if episodes == 0 {
         return Err("--episodes must be at least 1".into());
     }
-    let mut venv = build_venv(&config, episodes).map_err(|e| e.to_string())?;
+    let mut venv = build_venv(config, episodes).map_err(|e| e.to_string())?;
     let spec = venv.spec().clone();
-    let mut agent = ckpt.load_agent(&spec).map_err(|e| e.to_string())?;
     let seed = match (args.seed, args.episodes_of_run_seed) {
         (Some(seed), _) => seed,
         (None, Some(run_seed)) => {
@@ -298,10 +310,9 @@ fn run_eval(args: EvalArgs) -> Result<(), String> {
             other.train.seed = run_seed;
             eval_seed(&other)
         }
-        (None, None) => eval_seed(&config),
+        (None, None) => eval_seed(config),
     };
-    let result = evaluate(agent.as_mut(), &mut venv, ckpt.normalizers.obs.as_ref(), seed)
-        .map_err(|e| e.to_string())?;
+    let result = policy.evaluate(&mut venv, seed).map_err(|e| e.to_string())?;
     if args.json {
         let json = serde_json::json!({
             "checkpoint": args.checkpoint.display().to_string(),
@@ -376,6 +387,30 @@ fn run_plot(args: PlotArgs) -> Result<(), String> {
     let svg = learning_curves_svg(&args.title, &groups, args.target);
     std::fs::write(&args.out, svg).map_err(|e| format!("{}: {e}", args.out.display()))?;
     println!("wrote {}", args.out.display());
+    Ok(())
+}
+
+fn run_export(args: ExportArgs) -> Result<(), String> {
+    if args.output.extension().is_none_or(|e| e != "onnx") {
+        return Err(format!("{}: the output must be an .onnx file", args.output.display()));
+    }
+    let policy = Policy::load(&args.checkpoint).map_err(|e| e.to_string())?;
+    let ckpt = policy.checkpoint();
+    let out = cinder::export::export_onnx(ckpt, policy.spec(), &args.output)
+        .map_err(|e| e.to_string())?;
+    println!(
+        "{}: {} policy for {} ({} env steps), opset {}: input obs float64 [batch, {}] (raw{}), \
+         output action float32 [batch, {}] (mean, unclipped); {} bytes",
+        args.output.display(),
+        ckpt.meta.algo,
+        ckpt.meta.env_id,
+        ckpt.meta.env_steps,
+        cinder::export::OPSET,
+        out.obs_dim,
+        if out.normalizes_obs { "; normalisation in the graph" } else { "" },
+        out.act_dim,
+        out.bytes
+    );
     Ok(())
 }
 

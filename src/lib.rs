@@ -10,7 +10,8 @@
 //! - [`Config`]: a run's settings (the TOML files of `configs/` parse into it).
 //! - [`train`] trains the built-in env and agent a config names; [`train_with`] any
 //!   [`Agent`] (such as [`PPOAgent`], [`A2CAgent`], or one of your own) on any env copies.
-//! - [`Checkpoint`] reads what a run saved; [`evaluate`] plays the deterministic policy.
+//! - [`Policy`] loads a checkpoint and acts on raw observations; [`evaluate`] plays the
+//!   deterministic policy on env copies; [`Checkpoint`] reads what a run saved.
 //!
 //! PPO on an environment of your own, through the public API only:
 //!
@@ -75,10 +76,12 @@ pub mod collector;
 pub mod config;
 pub mod envs;
 pub mod eval;
+pub mod export;
 pub mod gae;
 pub mod logger;
 pub mod nn;
 pub mod normalize;
+pub mod policy;
 pub mod seeding;
 pub mod train;
 
@@ -92,6 +95,7 @@ pub use checkpoint::{Checkpoint, CheckpointError};
 pub use config::{Config, ConfigError};
 pub use envs::{Env, EnvError, EnvSpec, Step, VecEnv};
 pub use eval::{EvalResult, evaluate};
+pub use policy::Policy;
 pub use train::{Summary, TrainError, TrainOptions, train, train_with};
 
 /// Everything a typical program uses, in one import: `use cinder::prelude::*;`.
@@ -105,5 +109,6 @@ pub mod prelude {
     pub use crate::config::Config;
     pub use crate::envs::{Env, EnvError, EnvSpec, Step, VecEnv};
     pub use crate::eval::{EvalResult, evaluate};
+    pub use crate::policy::Policy;
     pub use crate::train::{Summary, TrainError, TrainOptions, train, train_with};
 }

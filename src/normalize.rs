@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 /// Clip applied to normalised observations and scaled rewards.
 pub const CLIP: f64 = 10.0;
 /// Added to variances before the square root.
-const EPS: f64 = 1e-8;
+pub const EPS: f64 = 1e-8;
 
 /// Running mean and variance of vectors, merged batch by batch (Chan et al.'s parallel
 /// algorithm), starting from one pseudo-observation of mean 0 and variance 1.

@@ -198,11 +198,7 @@ impl AgentCore {
         let bad = |what: &str, e: &dyn fmt::Display| {
             AgentError::Checkpoint(format!("{}: {what}: {e}", dir.display()))
         };
-        let record = ModuleRecord::load(dir.join("model.bpk")).map_err(|e| bad("model.bpk", &e))?;
-        self.model =
-            self.model.clone().try_load_record(record).map_err(|e| {
-                bad("model.bpk does not fit this network (architecture differs)", &e)
-            })?;
+        self.model = load_model(self.model.clone(), dir)?;
         self.optimizer = self
             .optimizer
             .clone()
@@ -211,6 +207,30 @@ impl AgentCore {
         self.rng = load_json(dir, "rng.json")?;
         self.sync_inference()
     }
+}
+
+/// The actor-critic networks (without optimiser) a checkpoint in `dir` holds, for an env of
+/// `spec` with the networks `net` describes.
+pub fn load_networks(
+    dir: &Path,
+    spec: &EnvSpec,
+    net: &NetConfig,
+) -> Result<ActorCritic, AgentError> {
+    let device = training_device();
+    // The weights drawn here are all replaced by the checkpoint's.
+    let model = ActorCritic::new(spec, net, &device, &mut ChaCha8Rng::seed_from_u64(0));
+    Ok(load_model(model, dir)?.valid())
+}
+
+/// `model` with the weights of `dir/model.bpk`.
+fn load_model(model: ActorCritic, dir: &Path) -> Result<ActorCritic, AgentError> {
+    let bad = |what: &str, e: &dyn fmt::Display| {
+        AgentError::Checkpoint(format!("{}: {what}: {e}", dir.display()))
+    };
+    let record = ModuleRecord::load(dir.join("model.bpk")).map_err(|e| bad("model.bpk", &e))?;
+    model
+        .try_load_record(record)
+        .map_err(|e| bad("model.bpk does not fit this network (architecture differs)", &e))
 }
 
 /// Checks shared by both algorithms' configs.

@@ -9,7 +9,7 @@ mod a2c;
 mod core;
 mod ppo;
 
-pub use self::core::{AgentCore, OptimizerKind, OptimizerSettings, training_device};
+pub use self::core::{AgentCore, OptimizerKind, OptimizerSettings, load_networks, training_device};
 pub use a2c::{A2CAgent, A2CConfig};
 pub use ppo::{PPOAgent, PPOConfig, PpoLoss, ppo_loss};
 

@@ -53,6 +53,17 @@ impl Actor {
         DiagGaussian { mean: self.mean(obs), log_std: self.log_std.val() }
     }
 
+    /// The network of the mean (before the squash, if any).
+    pub fn mean_network(&self) -> &Mlp {
+        &self.mean
+    }
+
+    /// With `squash_mean`, the centre and half-width of the action box per dimension:
+    /// μ = centre + half_width · tanh(network output).
+    pub fn mean_squash(&self) -> Option<(&[f32], &[f32])> {
+        self.squash.as_ref().map(|s| (s.centre.as_slice(), s.half_width.as_slice()))
+    }
+
     /// The log-std vector, `[act_dim]`.
     pub fn log_std(&self) -> Tensor<1> {
         self.log_std.val()

@@ -101,7 +101,39 @@ pub struct Mlp {
     activation: Activation,
 }
 
+/// A dense layer's parameters on the host: `y = x·W + b`, W `[d_in, d_out]` row-major.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DenseLayer {
+    /// Input width.
+    pub d_in: usize,
+    /// Output width.
+    pub d_out: usize,
+    /// `[d_in, d_out]` weights.
+    pub weight: Vec<f32>,
+    /// `[d_out]` biases (zeros if the layer has none).
+    pub bias: Vec<f32>,
+}
+
 impl Mlp {
+    /// The layers' parameters on the host, hidden layers first, the output layer last (for
+    /// export to other runtimes).
+    pub fn dense_layers(&self) -> Vec<DenseLayer> {
+        let host = |layer: &Linear| {
+            let [d_in, d_out] = layer.weight.val().dims();
+            let weight = layer.weight.val().into_data().try_into_vec().expect("f32 weights");
+            let bias = layer.bias.as_ref().map_or(vec![0.0; d_out], |b| {
+                b.val().into_data().try_into_vec().expect("f32 biases")
+            });
+            DenseLayer { d_in, d_out, weight, bias }
+        };
+        self.hidden.iter().chain([&self.output]).map(host).collect()
+    }
+
+    /// The hidden layers' activation.
+    pub fn activation(&self) -> Activation {
+        self.activation
+    }
+
     /// # Shapes
     /// - `x`: `[batch, d_input]` → `[batch, d_output]`
     pub fn forward(&self, x: Tensor<2>) -> Tensor<2> {

@@ -13,7 +13,7 @@ mod mlp;
 pub use actor_critic::{Actor, ActorCritic, Critic};
 pub use gaussian::DiagGaussian;
 pub use init::{Init, orthogonal};
-pub use mlp::{Activation, Mlp, MlpConfig};
+pub use mlp::{Activation, DenseLayer, Mlp, MlpConfig};
 
 use serde::{Deserialize, Serialize};
 
