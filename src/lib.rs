@@ -8,7 +8,7 @@
 //! The few types most programs need are in the [`prelude`]:
 //! - [`Env`], [`EnvSpec`], [`Step`]: an environment of your own; [`VecEnv`] steps copies of it.
 //! - [`Config`]: a run's settings (the TOML files of `configs/` parse into it).
-//! - [`train`] trains the built-in env and agent a config names; [`train_with`] any
+//! - [`train()`] trains the built-in env and agent a config names; [`train_with`] any
 //!   [`Agent`] (such as [`PPOAgent`], [`A2CAgent`], or one of your own) on any env copies.
 //! - [`Policy`] loads a checkpoint and acts on raw observations; [`evaluate`] plays the
 //!   deterministic policy on env copies; [`Checkpoint`] reads what a run saved.

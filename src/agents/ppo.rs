@@ -200,7 +200,7 @@ pub struct PpoLoss {
 }
 
 /// The PPO loss of one minibatch (eqs. 7 and 9 of the paper): the new log π_θ(a|s) `[n]`,
-/// entropy H[π_θ] `[1]` and V_θ(s) `[n]`, against the rollout's log π_old, V_old, returns R
+/// entropy H(π_θ) `[1]` and V_θ(s) `[n]`, against the rollout's log π_old, V_old, returns R
 /// and advantages Â (`[n]`, already normalised if that is on).
 #[allow(clippy::too_many_arguments)]
 pub fn ppo_loss(
