@@ -47,21 +47,24 @@ impl fmt::Display for ConfigError {
 
 impl std::error::Error for ConfigError {}
 
-/// Collects range checks for one section; `check` records a failure.
+/// Collects range checks for one section; `check` records a failure, and every key's allowed
+/// range (which the config reference prints, so that it says what validation enforces).
 pub struct Checks<'a> {
     source: &'a str,
     section: &'a str,
     errors: Vec<ConfigError>,
+    ranges: Vec<(String, String)>,
 }
 
 impl<'a> Checks<'a> {
     /// Checks for keys of `[section]` read from `source`.
     pub fn new(source: &'a str, section: &'a str) -> Self {
-        Checks { source, section, errors: Vec::new() }
+        Checks { source, section, errors: Vec::new(), ranges: Vec::new() }
     }
 
     /// Records an error for `key` unless `ok`.
     pub fn check(&mut self, ok: bool, key: &str, value: impl fmt::Debug, allowed: &str) {
+        self.ranges.push((format!("{}.{key}", self.section), allowed.to_string()));
         if !ok {
             self.errors.push(ConfigError::Invalid {
                 source: self.source.to_string(),
@@ -80,7 +83,8 @@ impl<'a> Checks<'a> {
         }
     }
 
-    pub(crate) fn finish(self, all: &mut Vec<ConfigError>) {
+    pub(crate) fn finish(self, all: &mut Vec<ConfigError>, ranges: &mut Vec<(String, String)>) {
         all.extend(self.errors);
+        ranges.extend(self.ranges);
     }
 }

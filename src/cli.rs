@@ -38,6 +38,18 @@ enum Command {
     Plot(PlotArgs),
     /// Write a checkpoint's deterministic policy as an ONNX model.
     Export(ExportArgs),
+    /// The config reference: every key with its default, allowed values and meaning.
+    Config(ConfigArgs),
+}
+
+#[derive(Debug, Args)]
+struct ConfigArgs {
+    /// Print the reference as a complete, commented TOML config (the defaults).
+    #[arg(long, required = true)]
+    defaults: bool,
+    /// As the Markdown page docs/config.md.
+    #[arg(long)]
+    markdown: bool,
 }
 
 #[derive(Debug, Args)]
@@ -171,6 +183,15 @@ pub fn run(cli: Cli) -> Result<(), String> {
         (Some(Command::Bench(args)), _) => run_bench(args),
         (Some(Command::Plot(args)), _) => run_plot(args),
         (Some(Command::Export(args)), _) => run_export(args),
+        (Some(Command::Config(args)), _) => {
+            let reference = if args.markdown {
+                cinder::config::reference_markdown()
+            } else {
+                cinder::config::reference_toml()
+            };
+            print!("{reference}");
+            Ok(())
+        }
         (None, None) => Err("nothing to do: give --config FILE, or see `cinder --help`".into()),
     }
 }

@@ -29,7 +29,7 @@ use crate::gae::{Advantages, gae};
 use crate::nn::NetConfig;
 
 /// `[agent]` with `algo = "a2c"`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct A2CConfig {
     /// Discount γ.

@@ -19,7 +19,7 @@ use crate::envs::EnvSpec;
 use crate::nn::{ActorCritic, DiagGaussian, NetConfig};
 
 /// Which optimiser updates the networks.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum OptimizerKind {
     /// Adam (β = 0.9, 0.999).

@@ -132,7 +132,7 @@ pub trait AlgoConfig {
 
 /// `[agent]`: `algo` picks the algorithm; the other keys are that algorithm's. This enum is
 /// the registry of built-in algorithms.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "algo", rename_all = "lowercase")]
 pub enum AgentConfig {
     /// Advantage actor-critic (TD-error advantage, one gradient step per batch).

@@ -28,7 +28,7 @@ use crate::gae::{Advantages, gae};
 use crate::nn::NetConfig;
 
 /// `[agent]` with `algo = "ppo"`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct PPOConfig {
     /// Discount γ.

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use super::init::{Init, orthogonal};
 
 /// Hidden-layer activation.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Activation {
     /// tanh, the PPO paper's choice for MuJoCo.

@@ -20,7 +20,7 @@ use serde::{Deserialize, Serialize};
 use crate::checks::Checks;
 
 /// `[nn]`: the actor and critic networks (separate, no shared trunk).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct NetConfig {
     /// Hidden layer widths of the actor's mean network.

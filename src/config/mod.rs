@@ -14,13 +14,17 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+mod reference;
+
+pub use reference::{reference_markdown, reference_toml};
+
 pub use crate::agents::AgentConfig;
 pub use crate::checks::{Checks, ConfigError};
 use crate::envs::ENV_IDS;
 use crate::nn::NetConfig;
 
 /// A whole run's configuration.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct Config {
     /// Environment section.
@@ -36,7 +40,7 @@ pub struct Config {
 }
 
 /// `[env]`: the environment and its copies.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct EnvConfig {
     /// Gymnasium id: "Pendulum-v1" or "Walker2d-v4".
@@ -65,7 +69,7 @@ impl EnvConfig {
 }
 
 /// `[train]`: the training loop.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct TrainConfig {
     /// Seed of every random stream of the run (envs, init, sampling, shuffling).
@@ -99,7 +103,7 @@ impl Default for TrainConfig {
 }
 
 /// `[eval]`: deterministic evaluation on separate env copies.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct EvalConfig {
     /// Evaluate every this many env steps (0 = only at the end).
@@ -155,9 +159,10 @@ impl Config {
         Ok(config)
     }
 
-    /// The resolved configuration as TOML (what a run directory's `config.toml` holds).
+    /// The resolved configuration as TOML (what a run directory's `config.toml` holds), with
+    /// every key: unset optional ones as comments.
     pub fn to_toml(&self) -> String {
-        toml::to_string(self).expect("a Config always serialises")
+        reference::resolved_toml(self)
     }
 
     /// Checks that `env.id` names a built-in env ([`crate::envs::make_many`] builds it).
@@ -170,19 +175,33 @@ impl Config {
     /// Checks every range but whether `env.id` is a built-in env; the first problem is
     /// returned.
     pub fn validate(&self, source: &str) -> Result<(), ConfigError> {
-        let mut errors = Vec::new();
+        match self.run_checks(source).0.into_iter().next() {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+
+    /// Each checked key (`section.key`) with its allowed range, as validation enforces it for
+    /// this config's algorithm.
+    pub fn allowed_ranges(&self) -> Vec<(String, String)> {
+        self.run_checks("").1
+    }
+
+    /// Every section's checks: the problems found, and each key's allowed range.
+    fn run_checks(&self, source: &str) -> (Vec<ConfigError>, Vec<(String, String)>) {
+        let (mut errors, mut ranges) = (Vec::new(), Vec::new());
 
         let mut env = Checks::new(source, "env");
         env.check(self.env.n_envs >= 1, "n_envs", self.env.n_envs, ">= 1");
-        env.finish(&mut errors);
+        env.finish(&mut errors, &mut ranges);
 
         let mut agent = Checks::new(source, "agent");
         self.agent.algo_config().validate(&mut agent, self.env.n_envs);
-        agent.finish(&mut errors);
+        agent.finish(&mut errors, &mut ranges);
 
         let mut nn = Checks::new(source, "nn");
         self.nn.validate(&mut nn);
-        nn.finish(&mut errors);
+        nn.finish(&mut errors, &mut ranges);
 
         let mut train = Checks::new(source, "train");
         train.check(self.train.total_steps >= 1, "total_steps", self.train.total_steps, ">= 1");
@@ -196,16 +215,13 @@ impl Config {
         if let Some(t) = self.train.target_return {
             train.check(t.is_finite(), "target_return", t, "a finite number");
         }
-        train.finish(&mut errors);
+        train.finish(&mut errors, &mut ranges);
 
         let mut eval = Checks::new(source, "eval");
         eval.check(self.eval.episodes >= 1, "episodes", self.eval.episodes, ">= 1");
-        eval.finish(&mut errors);
+        eval.finish(&mut errors, &mut ranges);
 
-        match errors.into_iter().next() {
-            Some(e) => Err(e),
-            None => Ok(()),
-        }
+        (errors, ranges)
     }
 }
 
