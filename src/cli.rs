@@ -220,15 +220,6 @@ fn run_train(args: TrainArgs) -> Result<(), String> {
         (None, None) => return Err("give --config FILE, or --resume RUN to continue a run".into()),
     };
     let resume = args.resume.is_some();
-    tracing::info!(
-        "{} {} on {} for {} env steps, seed {}, in {}",
-        if resume { "resuming" } else { "training" },
-        config.agent.algo(),
-        config.env.id,
-        config.train.total_steps,
-        config.train.seed,
-        run_dir.display()
-    );
     let interrupted = stop_on_signals()?;
     let options = TrainOptions {
         run_dir: run_dir.clone(),
@@ -243,7 +234,8 @@ fn run_train(args: TrainArgs) -> Result<(), String> {
             let (run, checkpoint) = (run_dir.display(), checkpoint.display());
             println!(
                 "{run}: stopped at {env_steps} env steps, {checkpoint} written; \
-                 continue with `cinder train --resume {run}`"
+                 continue with `{} train --resume {run}`",
+                invocation()
             );
             if interrupted.load(Ordering::Relaxed) {
                 // Everything is written and flushed; the status tells scripts it was interrupted.
@@ -257,14 +249,29 @@ fn run_train(args: TrainArgs) -> Result<(), String> {
         .best_eval
         .map_or("none".into(), |b| format!("{:.1} at {} steps", b.return_mean, b.env_steps));
     let last = summary.final_eval.map_or("none".into(), |b| format!("{:.1}", b.return_mean));
+    let run = run_dir.display();
     println!(
-        "{}: {} env steps in {:.1} s ({:.0} steps/s without eval); final eval {last}, best {best}",
-        run_dir.display(),
-        summary.env_steps,
-        summary.wall_s,
-        summary.train_sps
+        "{run}: {} env steps in {:.1} s ({:.0} steps/s without eval); final eval {last}, best {best}",
+        summary.env_steps, summary.wall_s, summary.train_sps
+    );
+    let bin = invocation();
+    println!(
+        "next: `{bin} eval --checkpoint {run}/best`, \
+         `{bin} plot --group {}={run} --out {run}/curve.svg`",
+        summary.algo
     );
     Ok(())
+}
+
+/// How to run this binary again, as the user did: `cargo run --release --` when `cargo run`
+/// started it (its parent process is cargo), else the command it was started as.
+fn invocation() -> String {
+    let parent =
+        std::fs::read_to_string(format!("/proc/{}/comm", std::os::unix::process::parent_id()));
+    if parent.is_ok_and(|comm| comm.trim() == "cargo") {
+        return "cargo run --release --".into();
+    }
+    std::env::args().next().unwrap_or_else(|| "cinder".into())
 }
 
 /// The config of the run in `dir`, with `total_steps` changed if given.

@@ -63,6 +63,10 @@
 //! let run_dir = std::env::temp_dir().join(format!("cinder-doc-{}", std::process::id()));
 //! let summary = train_with(&config, &TrainOptions::new(&run_dir), agent.as_mut(), venv, eval_venv)?;
 //! assert_eq!(summary.env_steps, 512);
+//!
+//! // Deploy: the best checkpoint with its normalisers, acting on raw observations.
+//! let mut policy = Policy::load_for(&run_dir.join("best"), copies(1).spec())?;
+//! assert_eq!(policy.act(&[0.5], true)?.len(), 1);
 //! # std::fs::remove_dir_all(&run_dir)?;
 //! # Ok(())
 //! # }

@@ -241,14 +241,15 @@ fn a_checkpoint_that_does_not_fit_is_refused() {
 fn the_config_reference_is_the_committed_page_and_loads_as_the_defaults() {
     let out = cinder(&["config", "--defaults", "--markdown"]);
     assert!(out.status.success());
-    let page = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/config.md"))
-        .unwrap();
+    let page =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/config.md")).unwrap();
     assert!(
         String::from_utf8_lossy(&out.stdout) == page,
         "docs/config.md is out of date: run `cargo run --release -- config --defaults --markdown > docs/config.md`"
     );
     let toml = cinder(&["config", "--defaults"]).stdout;
-    let parsed = cinder::config::Config::from_toml_str(&String::from_utf8(toml).unwrap(), "ref", &[]);
+    let parsed =
+        cinder::config::Config::from_toml_str(&String::from_utf8(toml).unwrap(), "ref", &[]);
     assert_eq!(parsed.unwrap(), cinder::config::Config::default());
     for key in ["target_kl", "clip_range_vf", "squash_mean", "n_step_returns", "log_every"] {
         assert!(page.contains(&format!("{key} =")), "{key} missing from the reference");

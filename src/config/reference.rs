@@ -46,7 +46,8 @@ pub fn reference_toml() -> String {
     ranges.extend(probe.allowed_ranges());
     ranges.push(("env.id".into(), format!("one of {} (or a user env's id)", ENV_IDS.join(", "))));
 
-    let mut ppo_section = Section::of("agent", &PPOConfig::default(), "algo = \"ppo\": PPO-Clip with GAE");
+    let mut ppo_section =
+        Section::of("agent", &PPOConfig::default(), "algo = \"ppo\": PPO-Clip with GAE");
     ppo_section.commented = true;
     let sections = [
         Section::of("env", &a2c.env, "the environment and its copies"),
@@ -136,7 +137,9 @@ fn type_name(property: &Value) -> String {
         _ => "a value",
     };
     match &property["type"] {
-        Value::Array(types) => types.iter().filter(|t| *t != "null").map(kind).collect::<Vec<_>>().join(" or "),
+        Value::Array(types) => {
+            types.iter().filter(|t| *t != "null").map(kind).collect::<Vec<_>>().join(" or ")
+        }
         t => kind(t).to_string(),
     }
 }

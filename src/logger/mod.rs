@@ -1,6 +1,8 @@
 //! A run's logs: `train.csv` (one row per logged update), `eval.csv`
 //! (`env_steps,return_mean,return_std,episodes`) and TensorBoard scalars of both
-//! (`train/<name>`, `eval/<name>`).
+//! (`train/<name>`, `eval/<name>`). A value that is undefined for an update (`ep_return` and
+//! `ep_length` when no episode ended in it) is an empty cell in `train.csv` and no scalar in
+//! TensorBoard.
 
 pub mod tensorboard;
 
@@ -122,8 +124,11 @@ impl RunLogger {
             .chain(values.iter().map(|(_, v)| fmt_f64(*v)))
             .collect();
         writeln!(self.train_csv, "{}", row.join(","))?;
-        let scalars: Vec<(String, f64)> =
-            values.iter().map(|(k, v)| (format!("train/{k}"), *v)).collect();
+        let scalars: Vec<(String, f64)> = values
+            .iter()
+            .filter(|(_, v)| !v.is_nan())
+            .map(|(k, v)| (format!("train/{k}"), *v))
+            .collect();
         self.events.scalars(env_steps, &scalars)
     }
 
@@ -144,7 +149,8 @@ impl RunLogger {
     }
 }
 
-/// Shortest round-trip text of a value (Rust's `Display` for f64).
+/// Shortest round-trip text of a value (Rust's `Display` for f64); an undefined value (NaN:
+/// e.g. `ep_return` of an update in which no episode ended) is an empty cell.
 fn fmt_f64(v: f64) -> String {
-    format!("{v}")
+    if v.is_nan() { String::new() } else { format!("{v}") }
 }

@@ -15,11 +15,15 @@ impl Progress {
     pub(super) fn new(wanted: bool, total: u64, position: u64) -> Self {
         let bar = (wanted && std::io::stderr().is_terminal()).then(|| {
             let bar = indicatif::ProgressBar::new(total);
+            let rate = |state: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
+                let _ = write!(w, "{} steps/s", grouped(state.per_sec().round() as u64));
+            };
             bar.set_style(
                 indicatif::ProgressStyle::with_template(
-                    "{elapsed_precise} [{bar:40}] {pos}/{len} steps ({per_sec}) {msg}",
+                    "{elapsed_precise} [{bar:40}] {pos}/{len} steps ({rate}) {msg}",
                 )
                 .expect("valid template")
+                .with_key("rate", rate)
                 .progress_chars("=> "),
             );
             bar.set_position(position.min(total));
@@ -53,5 +57,28 @@ impl Progress {
         if let Some(bar) = &self.bar {
             bar.finish_and_clear();
         }
+    }
+}
+
+/// `n` with a thin space between groups of three digits: `5 782`.
+pub(crate) fn grouped(n: u64) -> String {
+    let digits = n.to_string();
+    let mut out = String::new();
+    for (i, c) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i).is_multiple_of(3) {
+            out.push('\u{2009}');
+        }
+        out.push(c);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn rates_are_grouped_in_thousands() {
+        assert_eq!(super::grouped(5782), "5\u{2009}782");
+        assert_eq!(super::grouped(17_586_226), "17\u{2009}586\u{2009}226");
+        assert_eq!(super::grouped(999), "999");
     }
 }

@@ -131,7 +131,23 @@ impl<'a> Run<'a> {
     /// Trains to `train.total_steps`, or until a stop is requested.
     pub(super) fn run(mut self) -> Result<Summary, TrainError> {
         let total = self.config.train.total_steps;
-        let progress = Progress::new(self.options.progress_bar, total, self.state.env_steps);
+        // The loop ends at the first whole rollout at or past the budget.
+        let batch = (self.agent.n_steps() * self.collector.venv().len()) as u64;
+        let planned = total.div_ceil(batch) * batch;
+        let rounded = if planned == total {
+            String::new()
+        } else {
+            format!(" (train.total_steps = {total} rounded up to whole rollouts of {batch})")
+        };
+        tracing::info!(
+            "{} {} on {} for {planned} env steps{rounded}, seed {}, in {}",
+            if self.last_good.is_some() { "resuming" } else { "training" },
+            self.agent.name(),
+            self.collector.venv().spec().id,
+            self.config.train.seed,
+            self.options.run_dir.display()
+        );
+        let progress = Progress::new(self.options.progress_bar, planned, self.state.env_steps);
         loop {
             if self.eval_due() {
                 self.evaluate_and_checkpoint(&progress)?;
