@@ -98,6 +98,7 @@ impl Env for PointMass {
 
 fn copies(n: usize) -> VecEnv {
     VecEnv::new((0..n).map(|_| Box::new(PointMass::new()) as Box<dyn Env>).collect(), 1)
+        .expect("PointMass copies share one valid spec")
 }
 
 fn main() -> ExitCode {

@@ -50,6 +50,7 @@ struct BenchArgs {
 #[derive(Debug, Subcommand)]
 enum BenchWhat {
     /// MuJoCo `mj_step`, one Walker2d-v4 step, and VecEnv throughput on 1 and 2 threads.
+    #[cfg(feature = "mujoco")]
     Env,
     /// Policy inference and one PPO minibatch update, at Walker2d-v4's sizes.
     Learner {
@@ -391,6 +392,7 @@ fn run_plot(args: PlotArgs) -> Result<(), String> {
 
 fn run_bench(args: BenchArgs) -> Result<(), String> {
     match args.what {
+        #[cfg(feature = "mujoco")]
         BenchWhat::Env => {
             let report = crate::bench::env_bench(&crate::bench::EnvBenchOptions::default())
                 .map_err(|e| e.to_string())?;

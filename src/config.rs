@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::agents::{A2CConfig, PPOConfig};
-use crate::envs::ENV_IDS;
+use crate::envs::{env_ids, find_env};
 use crate::nn::NetConfig;
 
 /// A whole run's configuration.
@@ -258,7 +258,7 @@ impl Config {
         let mut errors = Vec::new();
 
         let mut env = Checks::new(source, "env");
-        env.check(ENV_IDS.contains(&self.env.id.as_str()), "id", &self.env.id, &ENV_IDS.join(", "));
+        env.check(find_env(&self.env.id).is_some(), "id", &self.env.id, &env_ids().join(", "));
         env.check(self.env.n_envs >= 1, "n_envs", self.env.n_envs, ">= 1");
         env.finish(&mut errors);
 

@@ -41,7 +41,7 @@ pub fn evaluate(
     seed: u64,
 ) -> Result<EvalResult, EnvError> {
     let n = venv.len();
-    let mut obs = venv.reset(seed);
+    let mut obs = venv.reset(seed)?;
     let mut returns = vec![0.0; n];
     let mut lengths = vec![0usize; n];
     let mut done = vec![false; n];

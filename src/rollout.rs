@@ -106,12 +106,12 @@ impl Collector {
         seed: u64,
         obs_norm: Option<ObsNormalizer>,
         reward_scaler: Option<RewardScaler>,
-    ) -> Self {
-        let obs = venv.reset(seed);
+    ) -> Result<Self, EnvError> {
+        let obs = venv.reset(seed)?;
         let mut collector =
             Collector { venv, obs, obs_norm, reward_scaler, timing: CollectTiming::default() };
         collector.update_obs_stats();
-        collector
+        Ok(collector)
     }
 
     /// Continues from `state` (taken by [`Collector::snapshot`]) on `venv`, with the

@@ -96,7 +96,7 @@ pub fn build_agent(config: &Config, spec: &EnvSpec) -> Box<dyn Agent> {
 
 /// Builds `n` copies of the configured env as a [`VecEnv`].
 pub fn build_venv(config: &Config, n: usize) -> Result<VecEnv, EnvError> {
-    Ok(VecEnv::new(make_many(&config.env.id, n)?, config.env.resolved_threads()))
+    VecEnv::new(make_many(&config.env.id, n)?, config.env.resolved_threads())
 }
 
 /// The evaluation seed of a run.
@@ -270,7 +270,7 @@ impl Run {
             .normalize_reward
             .then(|| RewardScaler::new(venv.len(), config.agent.gamma()));
         let seed = stream_seed(config.train.seed, Stream::TrainEnvs);
-        let collector = Collector::new(venv, seed, obs_norm, reward_scaler);
+        let collector = Collector::new(venv, seed, obs_norm, reward_scaler)?;
         std::fs::create_dir_all(run_dir).map_err(io(&run_dir.display().to_string()))?;
         std::fs::write(run_dir.join("config.toml"), config.to_toml()).map_err(io("config.toml"))?;
         let logger = RunLogger::create(run_dir).map_err(io("creating logs"))?;

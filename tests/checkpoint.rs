@@ -22,7 +22,7 @@ fn config() -> Config {
 
 fn collector() -> Collector {
     let envs = (0..2).map(|_| Box::new(Pendulum::new()) as Box<dyn Env>).collect();
-    Collector::new(VecEnv::new(envs, 1), 11, None, None)
+    Collector::new(VecEnv::new(envs, 1).unwrap(), 11, None, None).unwrap()
 }
 
 #[test]

@@ -45,7 +45,7 @@ fn evaluation_stops_at_the_time_limit() {
         max_episode_steps: 7,
     };
     let envs = (0..3).map(|_| Box::new(Endless { spec: spec.clone(), x: 0.0 }) as Box<dyn Env>);
-    let mut venv = VecEnv::new(envs.collect(), 1);
+    let mut venv = VecEnv::new(envs.collect(), 1).unwrap();
     let mut agent = build_agent(&Config::default(), &spec);
     let result = evaluate(agent.as_mut(), &mut venv, None, 0).unwrap();
     assert_eq!(result.lengths, vec![7, 7, 7]);

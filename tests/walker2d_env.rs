@@ -217,9 +217,9 @@ fn walker2d_parallel_vec_env_is_bit_identical_to_single_threaded() {
     let run = |threads: usize| {
         let envs: Vec<Box<dyn Env>> =
             (0..8).map(|_| Box::new(Walker2d::new(&model)) as Box<dyn Env>).collect();
-        let mut venv = VecEnv::new(envs, threads);
+        let mut venv = VecEnv::new(envs, threads).unwrap();
         let mut rng = ChaCha8Rng::seed_from_u64(99);
-        let mut bits: Vec<u64> = venv.reset(11).iter().map(|v| v.to_bits()).collect();
+        let mut bits: Vec<u64> = venv.reset(11).unwrap().iter().map(|v| v.to_bits()).collect();
         let mut episodes = 0;
         for _ in 0..300 {
             let step = venv.step(&random_actions(&mut rng, 8 * 6)).unwrap();

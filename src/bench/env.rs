@@ -266,8 +266,8 @@ impl VecStepper {
         seed: u64,
     ) -> Result<Self, EnvError> {
         let copies = (0..envs).map(|_| Box::new(Walker2d::new(model)) as Box<dyn Env>).collect();
-        let mut venv = VecEnv::new(copies, threads);
-        venv.reset(seed);
+        let mut venv = VecEnv::new(copies, threads)?;
+        venv.reset(seed)?;
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let batch = envs * venv.spec().act_dim;
         let pool = (0..64).map(|_| random_action(&mut rng, batch)).collect();

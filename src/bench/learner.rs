@@ -6,7 +6,7 @@ use std::fmt;
 use std::time::Instant;
 
 use crate::agents::{Agent, PPOAgent, PPOConfig};
-use crate::envs::{Env, EnvError, EnvSpec, Walker2d, Walker2dModel};
+use crate::envs::{EnvError, EnvSpec, make_many};
 use crate::nn::NetConfig;
 use crate::rollout::Rollout;
 
@@ -52,7 +52,7 @@ fn synthetic_rollout(n: usize, spec: &EnvSpec) -> Rollout {
 /// Times inference at a few batch sizes and the PPO minibatch update; `rounds` repetitions
 /// each, fastest reported.
 pub fn learner_bench(rounds: usize) -> Result<LearnerBenchReport, EnvError> {
-    let spec = Walker2d::new(&Walker2dModel::load_default()?).spec().clone();
+    let spec = make_many("Walker2d-v4", 1)?[0].spec().clone();
     let config =
         PPOConfig { n_steps: 2048, n_epochs: 1, minibatch_size: 64, ..PPOConfig::default() };
     let mut agent = PPOAgent::new(&spec, config, &NetConfig::default(), 1, 2, 3);

@@ -4,10 +4,12 @@
 //! - [`learner_bench`]: what policy inference and one PPO minibatch update cost.
 //! - [`train_bench`]: a fixed-size end-to-end training run, with its time breakdown.
 
+#[cfg(feature = "mujoco")]
 mod env;
 mod learner;
 mod train;
 
+#[cfg(feature = "mujoco")]
 pub use env::{EnvBenchOptions, EnvBenchReport, VecEnvThroughput, env_bench};
 pub use learner::{LearnerBenchReport, learner_bench};
 pub use train::{TrainBenchReport, train_bench};

@@ -1,16 +1,50 @@
-//! Environments behind one trait, [`Env`], and the vectorised wrapper [`VecEnv`].
+//! Environments behind one trait, [`Env`], the vectorised wrapper [`VecEnv`], and the
+//! [`REGISTRY`] of the envs cinder knows by id.
 //!
 //! Observations and actions are `f64` at this boundary, as Gymnasium passes them; learners
 //! convert to `f32`. An environment whose observations are `f32` (Pendulum-v1) returns `f64`
-//! values that hold its `f32` values exactly.
+//! values that hold its `f32` values exactly. [`VecEnv`] checks what crosses the boundary: the
+//! specs when it is built ([`EnvSpec::validate`]), every observation as it arrives.
+//!
+//! # Cargo features
+//!
+//! The MuJoCo envs (Walker2d-v4, on the [`mujoco`] core) need the `mujoco` feature, on by
+//! default. It links MuJoCo 3.17.0 through mujoco-rs, whose build script finds the library in
+//! `MUJOCO_DYNAMIC_LINK_DIR` (`scripts/setup_mujoco.sh` installs it into `.mujoco/lib` of this
+//! crate, and this crate's `.cargo/config.toml` points there for builds inside it). With
+//! `default-features = false` cinder needs no MuJoCo library and no environment variables:
+//! Pendulum-v1 and envs of your own.
+//!
+//! # Linking MuJoCo in a dependent crate
+//!
+//! cinder's own binaries find `libmujoco.so` through an rpath its build script embeds; an rpath
+//! reaches only the package that sets it. Cargo hands the library folder to the build scripts
+//! of direct dependents as `DEP_CINDER_MUJOCO_LIB_DIR` (cinder declares
+//! `links = "cinder_mujoco"`), so a dependent embeds the same rpath with this `build.rs`:
+//!
+//! ```ignore
+//! fn main() {
+//!     if let Ok(dir) = std::env::var("DEP_CINDER_MUJOCO_LIB_DIR") {
+//!         println!("cargo::rustc-link-arg=-Wl,-rpath,{dir}");
+//!     }
+//! }
+//! ```
+//!
+//! and builds with `MUJOCO_DYNAMIC_LINK_DIR` set to the absolute path of the folder holding
+//! `libmujoco.so.3.17.0` (e.g. `<cinder>/.mujoco/lib` after `scripts/setup_mujoco.sh`).
+//! Without it set (a system-wide MuJoCo found by pkg-config) nothing is passed on.
 
+#[cfg(feature = "mujoco")]
+pub mod mujoco;
 mod pendulum;
 mod vec_env;
+#[cfg(feature = "mujoco")]
 mod walker2d;
 
 pub use pendulum::Pendulum;
 pub use vec_env::{EpisodeEnd, SlotSnapshot, VecEnv, VecStep};
-pub use walker2d::{Walker2d, Walker2dModel};
+#[cfg(feature = "mujoco")]
+pub use walker2d::{Walker2d, Walker2dModel, Walker2dTask};
 
 use std::fmt;
 
@@ -29,6 +63,65 @@ pub struct EnvSpec {
     pub action_high: Vec<f64>,
     /// Steps after which an episode is truncated (the time limit).
     pub max_episode_steps: usize,
+}
+
+impl EnvSpec {
+    /// Checks that the spec describes an env a learner can drive: `obs_dim` and `act_dim` at
+    /// least 1, a time limit of at least one step, and finite action bounds, `act_dim` of each,
+    /// with `low <= high`.
+    pub fn validate(&self) -> Result<(), EnvError> {
+        let bad = |detail: String| Err(EnvError::BadSpec { env_id: self.id.clone(), detail });
+        if self.obs_dim == 0 {
+            return bad("obs_dim is 0".into());
+        }
+        if self.act_dim == 0 {
+            return bad("act_dim is 0".into());
+        }
+        if self.max_episode_steps == 0 {
+            return bad("max_episode_steps is 0".into());
+        }
+        for (name, bounds) in [("action_low", &self.action_low), ("action_high", &self.action_high)]
+        {
+            if bounds.len() != self.act_dim {
+                return bad(format!(
+                    "{name} has {} values, act_dim is {}",
+                    bounds.len(),
+                    self.act_dim
+                ));
+            }
+            if let Some(i) = bounds.iter().position(|b| !b.is_finite()) {
+                return bad(format!("{name}[{i}] = {} is not finite", bounds[i]));
+            }
+        }
+        let (low, high) = (&self.action_low, &self.action_high);
+        match (0..self.act_dim).find(|&i| low[i] > high[i]) {
+            Some(i) => {
+                bad(format!("action_low[{i}] = {} > action_high[{i}] = {}", low[i], high[i]))
+            }
+            None => Ok(()),
+        }
+    }
+
+    /// The first field in which `other` differs from `self`, as `"field is <other's>, not
+    /// <self's>"`.
+    pub(crate) fn difference(&self, other: &EnvSpec) -> Option<String> {
+        let fields = [
+            ("id", format!("{:?}", self.id), format!("{:?}", other.id)),
+            ("obs_dim", self.obs_dim.to_string(), other.obs_dim.to_string()),
+            ("act_dim", self.act_dim.to_string(), other.act_dim.to_string()),
+            ("action_low", format!("{:?}", self.action_low), format!("{:?}", other.action_low)),
+            ("action_high", format!("{:?}", self.action_high), format!("{:?}", other.action_high)),
+            (
+                "max_episode_steps",
+                self.max_episode_steps.to_string(),
+                other.max_episode_steps.to_string(),
+            ),
+        ];
+        fields
+            .into_iter()
+            .find(|(_, a, b)| a != b)
+            .map(|(field, a, b)| format!("{field} is {b}, not {a}"))
+    }
 }
 
 /// What one call to [`Env::step`] returns.
@@ -60,6 +153,19 @@ pub enum EnvError {
     NoSnapshot(String),
     /// A snapshot passed to [`Env::restore`] is not one this environment wrote.
     BadSnapshot(String),
+    /// An [`EnvSpec`] failed [`EnvSpec::validate`].
+    BadSpec { env_id: String, detail: String },
+    /// A [`VecEnv`] was given no envs.
+    NoEnvs,
+    /// Copy `copy` of a [`VecEnv`] has a spec other than copy 0's (`detail` names the field).
+    SpecMismatch { copy: usize, detail: String },
+    /// Copy `slot` of a VecEnv returned an observation of the wrong length or with a non-finite
+    /// value, from `reset` (`step` 0) or from the `step`-th step of an episode.
+    BadObservation { env_id: String, slot: usize, step: usize, detail: String },
+    /// [`make_many`] was given an id the [`REGISTRY`] does not hold.
+    UnknownEnv { id: String, known: Vec<&'static str> },
+    /// The env is registered but needs a cargo feature this build was compiled without.
+    FeatureDisabled { id: String, feature: &'static str },
 }
 
 impl fmt::Display for EnvError {
@@ -80,6 +186,23 @@ impl fmt::Display for EnvError {
                 )
             }
             EnvError::BadSnapshot(msg) => write!(f, "bad env snapshot: {msg}"),
+            EnvError::BadSpec { env_id, detail } => write!(f, "{env_id}: bad env spec: {detail}"),
+            EnvError::NoEnvs => write!(f, "a VecEnv needs at least one env"),
+            EnvError::SpecMismatch { copy, detail } => {
+                write!(f, "env copy {copy}'s spec differs from copy 0's: {detail}")
+            }
+            EnvError::BadObservation { env_id, slot, step, detail } => {
+                let at = if *step == 0 { "reset".into() } else { format!("episode step {step}") };
+                write!(f, "{env_id}, env copy {slot}, {at}: {detail}")
+            }
+            EnvError::UnknownEnv { id, known } => {
+                write!(f, "unknown env {id:?} (known in this build: {})", known.join(", "))
+            }
+            EnvError::FeatureDisabled { id, feature } => write!(
+                f,
+                "{id} needs cinder's cargo feature {feature:?}, which this build does not have \
+                 (enable it: cinder-rl = {{ features = [\"{feature}\"] }})"
+            ),
         }
     }
 }
@@ -145,21 +268,174 @@ pub fn check_action(spec: &EnvSpec, action: &[f64]) -> Result<(), EnvError> {
     }
 }
 
-/// Names [`make_many`] accepts.
-pub const ENV_IDS: [&str; 2] = ["Pendulum-v1", "Walker2d-v4"];
+/// Builds `n` copies of an env.
+pub type MakeEnvs = fn(usize) -> Result<Vec<Box<dyn Env>>, EnvError>;
 
-/// Builds `n` copies of the env named `id` (one of [`ENV_IDS`]).
+/// Whether this build can make a registered env.
+#[derive(Debug, Clone, Copy)]
+pub enum EnvBuild {
+    /// It can, with this function.
+    Ready(MakeEnvs),
+    /// It needs this cargo feature, which the build lacks.
+    FeatureDisabled(&'static str),
+}
+
+/// An env [`make_many`] builds by id.
+#[derive(Debug, Clone, Copy)]
+pub struct EnvEntry {
+    /// Gymnasium id.
+    pub id: &'static str,
+    /// How this build makes it.
+    pub build: EnvBuild,
+}
+
+/// The registry entry of a MuJoCo task (a [`mujoco::MujocoTask`] type), which needs the
+/// `mujoco` feature: without it the task's path is never resolved.
+macro_rules! mujoco_entry {
+    ($id:literal, $task:ty) => {
+        EnvEntry {
+            id: $id,
+            #[cfg(feature = "mujoco")]
+            build: EnvBuild::Ready(mujoco::MujocoEnv::<$task>::make_many),
+            #[cfg(not(feature = "mujoco"))]
+            build: EnvBuild::FeatureDisabled("mujoco"),
+        }
+    };
+}
+
+/// Every env cinder knows: adding one is a file with the env and an entry here.
+pub const REGISTRY: &[EnvEntry] = &[
+    EnvEntry { id: "Pendulum-v1", build: EnvBuild::Ready(make_defaults::<Pendulum>) },
+    mujoco_entry!("Walker2d-v4", walker2d::Walker2dTask),
+];
+
+/// `n` default-constructed copies of `E`.
+fn make_defaults<E: Env + Default + 'static>(n: usize) -> Result<Vec<Box<dyn Env>>, EnvError> {
+    Ok((0..n).map(|_| Box::new(E::default()) as Box<dyn Env>).collect())
+}
+
+/// The registry entry of `id`, whether or not this build can make it.
+pub fn find_env(id: &str) -> Option<&'static EnvEntry> {
+    REGISTRY.iter().find(|entry| entry.id == id)
+}
+
+/// Ids [`make_many`] builds in this build (the [`REGISTRY`] minus envs of disabled features).
+pub fn env_ids() -> Vec<&'static str> {
+    REGISTRY
+        .iter()
+        .filter(|entry| matches!(entry.build, EnvBuild::Ready(_)))
+        .map(|entry| entry.id)
+        .collect()
+}
+
+/// Builds `n` copies of the env named `id` (one of [`env_ids`]).
 ///
 /// MuJoCo envs load their model once and share it between the copies.
 pub fn make_many(id: &str, n: usize) -> Result<Vec<Box<dyn Env>>, EnvError> {
-    match id {
-        "Pendulum-v1" => Ok((0..n).map(|_| Box::new(Pendulum::new()) as Box<dyn Env>).collect()),
-        "Walker2d-v4" => {
-            let model = Walker2dModel::load_default()?;
-            Ok((0..n).map(|_| Box::new(Walker2d::new(&model)) as Box<dyn Env>).collect())
+    let entry =
+        find_env(id).ok_or_else(|| EnvError::UnknownEnv { id: id.into(), known: env_ids() })?;
+    match entry.build {
+        EnvBuild::Ready(make) => make(n),
+        EnvBuild::FeatureDisabled(feature) => {
+            Err(EnvError::FeatureDisabled { id: id.into(), feature })
         }
-        other => {
-            Err(EnvError::Setup(format!("unknown env {other:?} (known: {})", ENV_IDS.join(", "))))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec() -> EnvSpec {
+        EnvSpec {
+            id: "Test-v0".into(),
+            obs_dim: 2,
+            act_dim: 2,
+            action_low: vec![-1.0, 0.0],
+            action_high: vec![1.0, 0.0],
+            max_episode_steps: 10,
         }
+    }
+
+    /// Each broken spec is refused, with a message naming the env and the problem.
+    #[test]
+    fn validate_refuses_each_bad_spec() {
+        assert_eq!(spec().validate(), Ok(()), "low == high is a valid (fixed) bound");
+        type Corruption = fn(&mut EnvSpec);
+        let cases: [(Corruption, &str); 9] = [
+            (|s| s.obs_dim = 0, "obs_dim is 0"),
+            (|s| s.act_dim = 0, "act_dim is 0"),
+            (|s| s.max_episode_steps = 0, "max_episode_steps is 0"),
+            (|s| _ = s.action_low.pop(), "action_low has 1 values, act_dim is 2"),
+            (|s| s.action_high.push(2.0), "action_high has 3 values, act_dim is 2"),
+            (|s| s.action_low[1] = f64::NEG_INFINITY, "action_low[1] = -inf is not finite"),
+            (|s| s.action_high[0] = f64::NAN, "action_high[0] = NaN is not finite"),
+            (|s| s.action_low[0] = 1.5, "action_low[0] = 1.5 > action_high[0] = 1"),
+            (|s| s.act_dim = 3, "action_low has 2 values, act_dim is 3"),
+        ];
+        for (corrupt, message) in cases {
+            let mut bad = spec();
+            corrupt(&mut bad);
+            let err = bad.validate().unwrap_err();
+            assert_eq!(err.to_string(), format!("Test-v0: bad env spec: {message}"));
+        }
+    }
+
+    #[test]
+    fn difference_names_the_first_differing_field() {
+        let mut other = spec();
+        assert_eq!(spec().difference(&other), None);
+        other.action_high[1] = 0.5;
+        assert_eq!(spec().difference(&other).unwrap(), "action_high is [1.0, 0.5], not [1.0, 0.0]");
+    }
+
+    #[test]
+    fn every_buildable_registry_entry_makes_envs_with_its_id_and_a_valid_spec() {
+        for id in env_ids() {
+            let envs = match make_many(id, 2) {
+                Ok(envs) => envs,
+                // A MuJoCo env whose model is not installed fails to load, not to register.
+                Err(EnvError::Setup(why)) => panic!("{id}: {why}"),
+                Err(e) => panic!("{id}: {e}"),
+            };
+            assert_eq!(envs.len(), 2);
+            for env in &envs {
+                assert_eq!(env.spec().id, id);
+                assert_eq!(env.spec().validate(), Ok(()), "{id}");
+            }
+        }
+        let ids: Vec<&str> = REGISTRY.iter().map(|e| e.id).collect();
+        let mut unique = ids.clone();
+        unique.sort();
+        unique.dedup();
+        assert_eq!(unique.len(), ids.len(), "registry ids are unique: {ids:?}");
+    }
+
+    #[test]
+    fn unknown_ids_are_refused_with_the_known_ones() {
+        let err = make_many("Foo-v0", 1).err().unwrap();
+        assert_eq!(err, EnvError::UnknownEnv { id: "Foo-v0".into(), known: env_ids() });
+        let known = env_ids().join(", ");
+        assert_eq!(
+            err.to_string(),
+            format!("unknown env \"Foo-v0\" (known in this build: {known})")
+        );
+        assert!(known.starts_with("Pendulum-v1"), "{known}");
+    }
+
+    #[cfg(feature = "mujoco")]
+    #[test]
+    fn mujoco_envs_are_known_with_the_feature() {
+        assert_eq!(env_ids(), ["Pendulum-v1", "Walker2d-v4"]);
+    }
+
+    #[cfg(not(feature = "mujoco"))]
+    #[test]
+    fn mujoco_envs_ask_for_the_feature_without_it() {
+        assert_eq!(env_ids(), ["Pendulum-v1"]);
+        assert!(find_env("Walker2d-v4").is_some(), "registered in every build");
+        let err = make_many("Walker2d-v4", 1).err().unwrap();
+        assert_eq!(err, EnvError::FeatureDisabled { id: "Walker2d-v4".into(), feature: "mujoco" });
+        assert!(err.to_string().contains(r#"features = ["mujoco"]"#), "{err}");
     }
 }

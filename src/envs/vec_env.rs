@@ -57,6 +57,8 @@ pub struct SlotSnapshot {
 /// One env copy with its running episode statistics.
 struct Slot {
     env: Box<dyn Env>,
+    /// Which copy this is, for error messages.
+    index: usize,
     episode_return: f64,
     episode_length: usize,
 }
@@ -71,19 +73,45 @@ struct SlotStep {
     episode: Option<(f64, usize)>,
 }
 
+/// Checks that `obs`, from copy `slot` at episode step `step` (0: the reset), has the spec's
+/// length and finite values.
+fn check_observation(
+    spec: &EnvSpec,
+    slot: usize,
+    step: usize,
+    obs: &[f64],
+) -> Result<(), EnvError> {
+    let detail = if obs.len() != spec.obs_dim {
+        format!("observation has {} values, obs_dim is {}", obs.len(), spec.obs_dim)
+    } else if let Some(i) = obs.iter().position(|v| !v.is_finite()) {
+        format!("observation[{i}] = {} is not finite", obs[i])
+    } else {
+        return Ok(());
+    };
+    Err(EnvError::BadObservation { env_id: spec.id.clone(), slot, step, detail })
+}
+
 impl Slot {
+    /// Starts an episode (see [`Env::reset`]) and returns its checked first observation.
+    fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f64>, EnvError> {
+        self.episode_return = 0.0;
+        self.episode_length = 0;
+        let obs = self.env.reset(seed);
+        check_observation(self.env.spec(), self.index, 0, &obs)?;
+        Ok(obs)
+    }
+
     /// Steps with `action` (already clipped), auto-resetting when the episode ends.
     fn step(&mut self, action: &[f64]) -> Result<SlotStep, EnvError> {
         let step = self.env.step(action)?;
         self.episode_return += step.reward;
         self.episode_length += 1;
+        check_observation(self.env.spec(), self.index, self.episode_length, &step.obs)?;
         let done = step.terminated || step.truncated;
         let (obs, final_obs, episode) = if done {
             let episode = (self.episode_return, self.episode_length);
-            self.episode_return = 0.0;
-            self.episode_length = 0;
             // The env continues its own random stream, as Gymnasium's vector envs do.
-            (self.env.reset(None), Some(step.obs), Some(episode))
+            (self.reset(None)?, Some(step.obs), Some(episode))
         } else {
             (step.obs, None, None)
         };
@@ -282,16 +310,26 @@ pub struct VecEnv {
 impl VecEnv {
     /// Wraps `envs` (all of one kind), stepping them on `threads` threads (at least 1).
     ///
+    /// Errors if `envs` is empty, if copy 0's spec fails [`EnvSpec::validate`], or if another
+    /// copy's spec differs from it.
+    ///
     /// # Panics
-    /// If `envs` is empty, or a worker thread cannot be spawned.
-    pub fn new(envs: Vec<Box<dyn Env>>, threads: usize) -> Self {
-        assert!(!envs.is_empty(), "a VecEnv needs at least one env");
-        let spec = envs[0].spec().clone();
+    /// If a worker thread cannot be spawned.
+    pub fn new(envs: Vec<Box<dyn Env>>, threads: usize) -> Result<Self, EnvError> {
+        let spec = envs.first().ok_or(EnvError::NoEnvs)?.spec().clone();
+        spec.validate()?;
+        let mismatch = envs.iter().enumerate().skip(1).find_map(|(copy, env)| {
+            spec.difference(env.spec()).map(|detail| EnvError::SpecMismatch { copy, detail })
+        });
+        if let Some(mismatch) = mismatch {
+            return Err(mismatch);
+        }
         let cells: Arc<[Mutex<Cell>]> = envs
             .into_iter()
-            .map(|env| {
+            .enumerate()
+            .map(|(index, env)| {
                 Mutex::new(Cell {
-                    slot: Slot { env, episode_return: 0.0, episode_length: 0 },
+                    slot: Slot { env, index, episode_return: 0.0, episode_length: 0 },
                     action: Vec::with_capacity(spec.act_dim),
                     result: None,
                 })
@@ -299,7 +337,7 @@ impl VecEnv {
             .collect();
         let threads = threads.clamp(1, cells.len());
         let pool = (threads > 1).then(|| WorkerPool::spawn(Arc::clone(&cells), threads - 1));
-        VecEnv { cells, spec, pool }
+        Ok(VecEnv { cells, spec, pool })
     }
 
     /// Number of env copies.
@@ -318,15 +356,13 @@ impl VecEnv {
     }
 
     /// Resets every copy from seeds derived from `seed`; returns `[n, obs_dim]` observations.
-    pub fn reset(&mut self, seed: u64) -> Vec<f64> {
+    /// Errors on an observation that does not fit the spec (see [`EnvError::BadObservation`]).
+    pub fn reset(&mut self, seed: u64) -> Result<Vec<f64>, EnvError> {
         let mut obs = Vec::with_capacity(self.len() * self.spec.obs_dim);
         for (i, cell) in self.cells.iter().enumerate() {
-            let slot = &mut lock(cell).slot;
-            slot.episode_return = 0.0;
-            slot.episode_length = 0;
-            obs.extend(slot.env.reset(Some(derive_seed(seed, i as u64))));
+            obs.extend(lock(cell).slot.reset(Some(derive_seed(seed, i as u64)))?);
         }
-        obs
+        Ok(obs)
     }
 
     /// Snapshots every copy (see [`Env::snapshot`]), in copy order.
@@ -364,6 +400,8 @@ impl VecEnv {
 
     /// Steps every copy with its row of `actions` (`[n, act_dim]`), first clipped to the
     /// action bounds: learners keep the unclipped sample, the env sees the clipped one.
+    /// Errors on what an env reports, and on an observation (of the step, or of the reset
+    /// that follows an episode's end) that does not fit the spec.
     pub fn step(&mut self, actions: &[f64]) -> Result<VecStep, EnvError> {
         let act_dim = self.spec.act_dim;
         if actions.len() != self.len() * act_dim {
@@ -420,7 +458,181 @@ impl VecEnv {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::envs::Pendulum;
+    use crate::envs::{Pendulum, Step};
+
+    /// A bad observation an env returns in one episode, at one episode step (0: the reset).
+    #[derive(Clone, Copy)]
+    struct Fault {
+        episode: usize,
+        step: usize,
+        kind: FaultKind,
+    }
+
+    #[derive(Clone, Copy)]
+    enum FaultKind {
+        TooShort,
+        Nan,
+    }
+
+    /// A two-value observation that stays `[0.5, 0.5]`, but for its fault; 4-step episodes.
+    struct Faulty {
+        spec: EnvSpec,
+        fault: Option<Fault>,
+        episode: usize,
+        t: usize,
+    }
+
+    impl Faulty {
+        fn new(fault: Option<Fault>) -> Self {
+            let spec = EnvSpec {
+                id: "Faulty-v0".into(),
+                obs_dim: 2,
+                act_dim: 1,
+                action_low: vec![-1.0],
+                action_high: vec![1.0],
+                max_episode_steps: 4,
+            };
+            Faulty { spec, fault, episode: 0, t: 0 }
+        }
+
+        fn obs(&self) -> Vec<f64> {
+            let mut obs = vec![0.5; 2];
+            match self.fault {
+                Some(Fault { episode, step, kind })
+                    if (episode, step) == (self.episode, self.t) =>
+                {
+                    match kind {
+                        FaultKind::TooShort => obs.truncate(1),
+                        FaultKind::Nan => obs[1] = f64::NAN,
+                    }
+                }
+                _ => {}
+            }
+            obs
+        }
+    }
+
+    impl Env for Faulty {
+        fn spec(&self) -> &EnvSpec {
+            &self.spec
+        }
+        fn reset(&mut self, seed: Option<u64>) -> Vec<f64> {
+            if seed.is_some() {
+                self.episode = 0;
+            } else {
+                self.episode += 1;
+            }
+            self.t = 0;
+            self.obs()
+        }
+        fn step(&mut self, _action: &[f64]) -> Result<Step, EnvError> {
+            self.t += 1;
+            let truncated = self.t == self.spec.max_episode_steps;
+            Ok(Step { obs: self.obs(), reward: 0.0, terminated: false, truncated })
+        }
+        fn state(&self) -> Vec<f64> {
+            vec![]
+        }
+        fn set_state(&mut self, _state: &[f64]) -> Result<Vec<f64>, EnvError> {
+            Ok(self.obs())
+        }
+    }
+
+    /// Three Faulty copies, copy 1 with `fault`.
+    fn faulty(fault: Fault) -> Vec<Box<dyn Env>> {
+        (0..3).map(|i| Box::new(Faulty::new((i == 1).then_some(fault))) as Box<dyn Env>).collect()
+    }
+
+    /// Steps a VecEnv of [`faulty`] copies through three episodes; returns the first error.
+    fn first_error(fault: Fault, threads: usize) -> EnvError {
+        let mut venv = VecEnv::new(faulty(fault), threads).unwrap();
+        if let Err(e) = venv.reset(1) {
+            return e;
+        }
+        for _ in 0..12 {
+            if let Err(e) = venv.step(&[0.0; 3]) {
+                return e;
+            }
+        }
+        panic!("no error in three episodes")
+    }
+
+    #[test]
+    fn a_short_reset_observation_is_an_error_naming_env_copy_and_step() {
+        let fault = Fault { episode: 0, step: 0, kind: FaultKind::TooShort };
+        let err = first_error(fault, 1);
+        assert_eq!(
+            err.to_string(),
+            "Faulty-v0, env copy 1, reset: observation has 1 values, obs_dim is 2"
+        );
+        assert!(matches!(err, EnvError::BadObservation { slot: 1, step: 0, .. }), "{err:?}");
+    }
+
+    #[test]
+    fn a_nan_in_a_step_observation_is_an_error_on_any_thread_count() {
+        let fault = Fault { episode: 1, step: 3, kind: FaultKind::Nan };
+        for threads in [1, 2] {
+            let err = first_error(fault, threads);
+            assert_eq!(
+                err.to_string(),
+                "Faulty-v0, env copy 1, episode step 3: observation[1] = NaN is not finite"
+            );
+        }
+        let fault = Fault { episode: 0, step: 2, kind: FaultKind::TooShort };
+        let err = first_error(fault, 1);
+        assert_eq!(
+            err,
+            EnvError::BadObservation {
+                env_id: "Faulty-v0".into(),
+                slot: 1,
+                step: 2,
+                detail: "observation has 1 values, obs_dim is 2".into()
+            }
+        );
+    }
+
+    #[test]
+    fn a_bad_observation_from_an_auto_reset_is_an_error() {
+        let fault = Fault { episode: 2, step: 0, kind: FaultKind::Nan };
+        let err = first_error(fault, 1);
+        assert_eq!(
+            err.to_string(),
+            "Faulty-v0, env copy 1, reset: observation[1] = NaN is not finite"
+        );
+    }
+
+    #[test]
+    fn new_refuses_no_envs_bad_specs_and_mixed_specs() {
+        assert_eq!(VecEnv::new(Vec::new(), 1).err(), Some(EnvError::NoEnvs));
+
+        let mut bad = Faulty::new(None);
+        bad.spec.action_low = vec![2.0];
+        let err = VecEnv::new(vec![Box::new(bad)], 1).err().unwrap();
+        assert_eq!(
+            err.to_string(),
+            "Faulty-v0: bad env spec: action_low[0] = 2 > action_high[0] = 1"
+        );
+
+        let mut longer = Faulty::new(None);
+        longer.spec.max_episode_steps = 5;
+        let envs: Vec<Box<dyn Env>> =
+            vec![Box::new(Faulty::new(None)), Box::new(Faulty::new(None)), Box::new(longer)];
+        let err = VecEnv::new(envs, 1).err().unwrap();
+        assert_eq!(
+            err.to_string(),
+            "env copy 2's spec differs from copy 0's: max_episode_steps is 5, not 4"
+        );
+
+        let envs: Vec<Box<dyn Env>> = vec![Box::new(Faulty::new(None)), Box::new(Pendulum::new())];
+        let err = VecEnv::new(envs, 1).err().unwrap();
+        assert_eq!(
+            err,
+            EnvError::SpecMismatch {
+                copy: 1,
+                detail: r#"id is "Pendulum-v1", not "Faulty-v0""#.into()
+            }
+        );
+    }
 
     fn pendulums(n: usize) -> Vec<Box<dyn Env>> {
         (0..n).map(|_| Box::new(Pendulum::new()) as Box<dyn Env>).collect()
@@ -428,8 +640,8 @@ mod tests {
 
     #[test]
     fn auto_resets_and_keeps_final_obs() {
-        let mut venv = VecEnv::new(pendulums(2), 1);
-        venv.reset(7);
+        let mut venv = VecEnv::new(pendulums(2), 1).unwrap();
+        venv.reset(7).unwrap();
         let mut last = None;
         for t in 0..200 {
             let step = venv.step(&[0.5, -0.5]).unwrap();
@@ -452,8 +664,8 @@ mod tests {
     #[test]
     fn threads_do_not_change_results() {
         let run = |threads| {
-            let mut venv = VecEnv::new(pendulums(5), threads);
-            let mut trace = venv.reset(3);
+            let mut venv = VecEnv::new(pendulums(5), threads).unwrap();
+            let mut trace = venv.reset(3).unwrap();
             for t in 0..450 {
                 let a: Vec<f64> = (0..5).map(|i| ((t * 7 + i) as f64 * 0.37).sin() * 3.0).collect();
                 let s = venv.step(&a).unwrap();
@@ -468,8 +680,8 @@ mod tests {
 
     #[test]
     fn copies_get_distinct_seeds() {
-        let mut venv = VecEnv::new(pendulums(3), 1);
-        let obs = venv.reset(0);
+        let mut venv = VecEnv::new(pendulums(3), 1).unwrap();
+        let obs = venv.reset(0).unwrap();
         assert_ne!(obs[0..3], obs[3..6]);
         assert_ne!(obs[3..6], obs[6..9]);
     }

@@ -1,0 +1,491 @@
+//! The MuJoCo environment core: what every Gymnasium MuJoCo task shares, so that a task is
+//! one small file with its constants, observation, reward, termination and reset distribution.
+//!
+//! The split follows Gymnasium 1.1.1's `gymnasium/envs/mujoco/mujoco_env.py`, whose `MujocoEnv`
+//! base owns the model, the data, the frame skip (`dt = timestep × frame_skip`), the initial
+//! pose `init_qpos`/`init_qvel`, `do_simulation` (set `ctrl`, `frame_skip` × `mj_step`, then
+//! `mj_rnePostConstraint`) and `set_state` (qpos, qvel, `mj_forward`), while each task writes
+//! `step`, `_get_obs` and `reset_model`. Here:
+//!
+//! - [`MujocoModel`] loads a task's model file once (found by [`model_path`]) and shares it
+//!   between env copies through an `Arc`.
+//! - [`MujocoSim`] is the base's simulation part, which a task reads and steps.
+//! - [`MujocoTask`] is what a task defines.
+//! - [`MujocoEnv`] implements [`Env`] for any task: action checks, the step counter and time
+//!   limit, MuJoCo warnings turned into truncation, `set_state`, and snapshots for resumed runs.
+//!
+//! MuJoCo's log goes to `tracing` (target `mujoco`) rather than to stdout and `MUJOCO_LOG.TXT`.
+
+use std::fmt;
+use std::marker::PhantomData;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Once};
+
+use mujoco_rs::prelude::{
+    MjData, MjLogMessage, MjModel, MjtLogLevel, MjtState, MjtWarning, set_log_handler,
+};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+use super::{Env, EnvError, EnvSpec, Step, check_action, parse_snapshot};
+
+/// What a MuJoCo task defines on top of [`MujocoEnv`]: Gymnasium's task file, minus what its
+/// `MujocoEnv` base does. Tasks are zero-sized markers; their functions get the simulation.
+pub trait MujocoTask: Copy + fmt::Debug + Send + Sync + 'static {
+    /// Gymnasium id, e.g. `"Walker2d-v4"`.
+    const ID: &'static str;
+    /// File name of the model in `.mujoco/` (installed by `scripts/setup_mujoco.sh`); see
+    /// [`model_path`] for the environment variable that overrides its location.
+    const MODEL_FILE: &'static str;
+    /// `(nq, nv, nu)` the model must have.
+    const SIZES: (usize, usize, usize);
+    /// `mj_step` calls per env step.
+    const FRAME_SKIP: usize;
+    /// Steps after which an episode is truncated.
+    const MAX_EPISODE_STEPS: usize;
+    /// Length of an observation.
+    const OBS_DIM: usize;
+
+    /// What a step reports through [`Env::info`], kept in snapshots.
+    type Info: Copy + fmt::Debug + Send + Sync + Serialize + DeserializeOwned;
+
+    /// The initial `(qpos, qvel)` of an episode (Gymnasium's `reset_model`), drawn from `rng`
+    /// around [`MujocoSim::init_qpos`] and [`MujocoSim::init_qvel`].
+    fn initial_state(sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>);
+
+    /// The observation of the current state (Gymnasium's `_get_obs`), [`Self::OBS_DIM`] long.
+    fn observe(sim: &MujocoSim) -> Vec<f64>;
+
+    /// Applies a checked action through [`MujocoSim::do_simulation`] and scores the result.
+    fn step(sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info>;
+
+    /// The named values of a step's info, in Gymnasium's order.
+    fn info(info: &Self::Info) -> Vec<(&'static str, f64)>;
+}
+
+/// What a task's [`MujocoTask::step`] decides: the core adds the time limit and truncation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Transition<I> {
+    /// Reward for the step.
+    pub reward: f64,
+    /// The task reached a terminal state (e.g. the robot fell).
+    pub terminated: bool,
+    /// The step's info.
+    pub info: I,
+}
+
+/// Environment variable that overrides where `model_file` is read from:
+/// `walker2d.xml` → `CINDER_WALKER2D_XML`.
+pub fn model_path_var(model_file: &str) -> String {
+    let stem = model_file.strip_suffix(".xml").unwrap_or(model_file);
+    format!("CINDER_{}_XML", stem.to_ascii_uppercase())
+}
+
+/// Where the model file of a task is: the file [`model_path_var`] names if that variable is
+/// set, else `.mujoco/<model_file>` in this crate (what `scripts/setup_mujoco.sh` installs).
+/// Errors if the file does not exist, saying how to install it.
+pub fn model_path(env_id: &str, model_file: &str) -> Result<PathBuf, EnvError> {
+    let var = model_path_var(model_file);
+    match std::env::var_os(&var) {
+        Some(path) => {
+            let path = PathBuf::from(path);
+            if !path.is_file() {
+                return Err(EnvError::Setup(format!("{var}={} is not a file", path.display())));
+            }
+            Ok(path)
+        }
+        None => {
+            let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(".mujoco").join(model_file);
+            if !path.is_file() {
+                return Err(EnvError::Setup(format!(
+                    "the {env_id} model {} is missing: run scripts/setup_mujoco.sh \
+                     (or set {var} to Gymnasium 1.1.1's {model_file})",
+                    path.display()
+                )));
+            }
+            Ok(path)
+        }
+    }
+}
+
+/// A task's MuJoCo model, loaded once and shared by all env copies (cloning is cheap).
+pub struct MujocoModel<T> {
+    model: Arc<MjModel>,
+    task: PhantomData<T>,
+}
+
+impl<T> Clone for MujocoModel<T> {
+    fn clone(&self) -> Self {
+        MujocoModel { model: Arc::clone(&self.model), task: PhantomData }
+    }
+}
+
+impl<T: MujocoTask> fmt::Debug for MujocoModel<T> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("MujocoModel").field("task", &T::ID).finish_non_exhaustive()
+    }
+}
+
+impl<T: MujocoTask> MujocoModel<T> {
+    /// Loads the task's model from where [`model_path`] finds it.
+    pub fn load_default() -> Result<Self, EnvError> {
+        Self::load(model_path(T::ID, T::MODEL_FILE)?)
+    }
+
+    /// Loads a model from an MJCF file, checking that it has the task's sizes.
+    pub fn load(path: impl AsRef<Path>) -> Result<Self, EnvError> {
+        let path = path.as_ref();
+        let setup_error = |why: String| EnvError::Setup(format!("{}: {why}", path.display()));
+        // mujoco-rs panics on a path holding NUL.
+        if path.as_os_str().as_encoded_bytes().contains(&0) {
+            return Err(setup_error("the path contains a NUL byte".into()));
+        }
+        route_mujoco_log_to_tracing();
+        let model = MjModel::from_xml(path).map_err(|e| setup_error(e.to_string()))?;
+        let sizes = (model.nq() as usize, model.nv() as usize, model.nu() as usize);
+        if sizes != T::SIZES {
+            return Err(setup_error(format!(
+                "(nq, nv, nu) = {sizes:?}, {} has {:?}",
+                T::ID,
+                T::SIZES
+            )));
+        }
+        Ok(MujocoModel { model: Arc::new(model), task: PhantomData })
+    }
+
+    /// The loaded MuJoCo model.
+    pub fn mj_model(&self) -> &MjModel {
+        &self.model
+    }
+
+    /// A new handle on the shared model, for an `MjData` of its own.
+    pub(crate) fn shared(&self) -> Arc<MjModel> {
+        Arc::clone(&self.model)
+    }
+}
+
+/// Sends MuJoCo's log messages to `tracing` (target `mujoco`) instead of its default handler,
+/// which prints to stdout and appends to `MUJOCO_LOG.TXT` in the working directory.
+fn route_mujoco_log_to_tracing() {
+    static INSTALL: Once = Once::new();
+    INSTALL.call_once(|| {
+        // SAFETY: cinder reaches MuJoCo only through a model loaded here, and every load waits
+        // for this `call_once` to finish, so no other thread uses MuJoCo while it runs.
+        unsafe { set_log_handler(log_mujoco_message) };
+    });
+}
+
+/// The log handler: runs inside MuJoCo, so it must not panic (MuJoCo's own texts are ASCII).
+fn log_mujoco_message(message: &MjLogMessage) {
+    let text = match message.body() {
+        Some(body) if !body.is_empty() => format!("{}\n{body}", message.subject()),
+        _ => message.subject().to_owned(),
+    };
+    match message.level() {
+        MjtLogLevel::mjLOG_ERROR => tracing::error!(target: "mujoco", "{text}"),
+        MjtLogLevel::mjLOG_WARNING => tracing::warn!(target: "mujoco", "{text}"),
+        // MuJoCo reports e.g. model compile times at INFO: detail, not news.
+        MjtLogLevel::mjLOG_INFO => tracing::debug!(target: "mujoco", "{text}"),
+        MjtLogLevel::mjLOG_DEBUG => tracing::debug!(target: "mujoco", "{text}"),
+    }
+}
+
+/// MuJoCo's warning kinds, in `mjtWarning` order, named for messages.
+const WARNING_NAMES: [&str; MjtWarning::mjNWARNING as usize] = [
+    "inertia",
+    "contact buffer full",
+    "constraint buffer full",
+    "bad qpos",
+    "bad qvel",
+    "bad qacc",
+    "bad ctrl",
+];
+
+/// The simulation of one env copy: Gymnasium's `MujocoEnv` base without the task.
+#[derive(Debug)]
+pub struct MujocoSim {
+    data: MjData<Arc<MjModel>>,
+    init_qpos: Vec<f64>,
+    init_qvel: Vec<f64>,
+    frame_skip: usize,
+    dt: f64,
+}
+
+impl MujocoSim {
+    /// A simulation of `model` at its default pose, stepped `frame_skip` × `mj_step` per env
+    /// step. As in Gymnasium, the initial pose is the model's `qpos0` and zero velocities.
+    fn new(model: Arc<MjModel>, frame_skip: usize) -> Self {
+        let init_qpos = model.qpos0().to_vec();
+        let init_qvel = vec![0.0; model.nv() as usize];
+        let dt = model.opt().timestep * frame_skip as f64;
+        MujocoSim { data: MjData::new(model), init_qpos, init_qvel, frame_skip, dt }
+    }
+
+    /// The MuJoCo data, for what the accessors below do not cover (contact forces, sites...).
+    pub fn data(&self) -> &MjData<Arc<MjModel>> {
+        &self.data
+    }
+
+    /// Generalised positions.
+    pub fn qpos(&self) -> &[f64] {
+        self.data.qpos()
+    }
+
+    /// Generalised velocities.
+    pub fn qvel(&self) -> &[f64] {
+        self.data.qvel()
+    }
+
+    /// The pose episodes start around (the model's `qpos0`).
+    pub fn init_qpos(&self) -> &[f64] {
+        &self.init_qpos
+    }
+
+    /// The velocities episodes start around (zero).
+    pub fn init_qvel(&self) -> &[f64] {
+        &self.init_qvel
+    }
+
+    /// Simulated time of one env step: timestep × frame skip.
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Gymnasium's `do_simulation`: sets the controls, runs the frame skip's `mj_step` calls,
+    /// then `mj_rnePostConstraint` (which fills `cacc`, `cfrc_int` and `cfrc_ext`).
+    pub fn do_simulation(&mut self, ctrl: &[f64]) {
+        self.data.ctrl_mut().copy_from_slice(ctrl);
+        for _ in 0..self.frame_skip {
+            self.data.step();
+        }
+        self.data.rne_post_constraint();
+    }
+
+    /// Writes qpos and qvel and runs `mj_forward`, as Gymnasium's `set_state`; clears the
+    /// warnings that raises (MuJoCo resets the data itself on an unstable state).
+    fn set_qpos_qvel(&mut self, qpos: &[f64], qvel: &[f64]) {
+        self.data.qpos_mut().copy_from_slice(qpos);
+        self.data.qvel_mut().copy_from_slice(qvel);
+        self.data.forward();
+        self.take_warnings();
+    }
+
+    /// Reads and clears MuJoCo's warning counters; returns a description of the warnings
+    /// raised since the last call, or `None` if there were none.
+    fn take_warnings(&mut self) -> Option<String> {
+        let raised: Vec<String> = self
+            .data
+            .warning()
+            .iter()
+            .zip(WARNING_NAMES)
+            .filter(|(stat, _)| stat.number > 0)
+            .map(|(stat, name)| format!("{name} ×{} (info {})", stat.number, stat.lastinfo))
+            .collect();
+        if raised.is_empty() {
+            return None;
+        }
+        for stat in self.data.warning_mut() {
+            stat.number = 0;
+            stat.lastinfo = 0;
+        }
+        Some(raised.join(", "))
+    }
+}
+
+/// `base[i] + U(-scale, scale)` for every entry, drawn in order: Gymnasium's
+/// `base + np_random.uniform(low=-scale, high=scale, size=len)` (the reset noise of most tasks).
+pub fn uniform_noise(rng: &mut ChaCha8Rng, base: &[f64], scale: f64) -> Vec<f64> {
+    base.iter().map(|b| b + rng.random_range(-scale..scale)).collect()
+}
+
+/// `Σ v²` summed left to right, as `np.sum(np.square(v))` does for fewer than 8 values (its
+/// pairwise summation unrolls from 8 on): Gymnasium's control cost, bit for bit.
+pub fn sum_of_squares(values: &[f64]) -> f64 {
+    debug_assert!(values.len() < 8, "numpy sums 8 or more values in another order");
+    values.iter().fold(0.0, |sum, v| sum + v * v)
+}
+
+/// The MuJoCo state a snapshot holds: `mjSTATE_INTEGRATION`, MuJoCo's own definition of
+/// everything `mj_step` reads (time, qpos, qvel, act, warm start, ctrl, applied forces,
+/// mocap, user data, plugin state).
+const SNAPSHOT_STATE: MjtState = MjtState::mjSTATE_INTEGRATION;
+
+/// What [`Env::snapshot`] records of a MuJoCo env.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MujocoSnapshot<I> {
+    /// `mj_getState(SNAPSHOT_STATE)`.
+    mj_state: Vec<f64>,
+    elapsed: usize,
+    rng: ChaCha8Rng,
+    last_info: Option<I>,
+}
+
+/// A MuJoCo task as an [`Env`], with Gymnasium's `MujocoEnv` and `TimeLimit` semantics.
+///
+/// Actions are sent raw to MuJoCo, which clamps them to the actuators' `ctrlrange` (also the
+/// spec's action bounds). The episode is truncated at the task's time limit, or early when
+/// MuJoCo reports a warning (instability), with a `tracing` warning.
+#[derive(Debug)]
+pub struct MujocoEnv<T: MujocoTask> {
+    spec: EnvSpec,
+    sim: MujocoSim,
+    rng: ChaCha8Rng,
+    /// Steps since the last reset.
+    elapsed: usize,
+    /// The info of the last step; `None` after a reset, whose info is empty.
+    last_info: Option<T::Info>,
+}
+
+impl<T: MujocoTask> MujocoEnv<T> {
+    /// `mj_step` calls per env step (Gymnasium's `frame_skip`).
+    pub const FRAME_SKIP: usize = T::FRAME_SKIP;
+
+    /// An env on `model`, at the model's default pose; call [`Env::reset`] before stepping.
+    pub fn new(model: &MujocoModel<T>) -> Self {
+        let mj_model = model.mj_model();
+        let ctrlrange = mj_model.actuator_ctrlrange();
+        MujocoEnv {
+            spec: EnvSpec {
+                id: T::ID.into(),
+                obs_dim: T::OBS_DIM,
+                act_dim: T::SIZES.2,
+                action_low: ctrlrange.iter().map(|r| r[0]).collect(),
+                action_high: ctrlrange.iter().map(|r| r[1]).collect(),
+                max_episode_steps: T::MAX_EPISODE_STEPS,
+            },
+            sim: MujocoSim::new(model.shared(), T::FRAME_SKIP),
+            rng: ChaCha8Rng::seed_from_u64(0),
+            elapsed: 0,
+            last_info: None,
+        }
+    }
+
+    /// `n` copies on one model, loaded from where [`model_path`] finds it.
+    pub(crate) fn make_many(n: usize) -> Result<Vec<Box<dyn Env>>, EnvError> {
+        let model = MujocoModel::<T>::load_default()?;
+        Ok((0..n).map(|_| Box::new(Self::new(&model)) as Box<dyn Env>).collect())
+    }
+
+    /// The simulation, read-only.
+    pub fn sim(&self) -> &MujocoSim {
+        &self.sim
+    }
+
+    /// Sets the whole state a Gymnasium trace records (`qpos`, `qvel`, `qacc_warmstart`, `time`)
+    /// and runs `mj_forward`, as Gymnasium's `set_state` does; returns the observation. Unlike
+    /// [`Env::set_state`], this also sets the solver warm start and the clock, so that a replay
+    /// starts from exactly the state Gymnasium had.
+    pub fn set_sim_state(
+        &mut self,
+        qpos: &[f64],
+        qvel: &[f64],
+        qacc_warmstart: &[f64],
+        time: f64,
+    ) -> Result<Vec<f64>, EnvError> {
+        let (nq, nv, _) = T::SIZES;
+        check_state("qpos", qpos, nq)?;
+        check_state("qvel", qvel, nv)?;
+        check_state("qacc_warmstart", qacc_warmstart, nv)?;
+        check_state("time", &[time], 1)?;
+        self.sim.data.qacc_warmstart_mut().copy_from_slice(qacc_warmstart);
+        self.sim.data.set_time(time);
+        self.sim.set_qpos_qvel(qpos, qvel);
+        Ok(T::observe(&self.sim))
+    }
+
+    fn snapshot_error(e: impl fmt::Display) -> EnvError {
+        EnvError::BadSnapshot(format!("{}: {e}", T::ID))
+    }
+}
+
+/// Checks a state part's length and finiteness.
+fn check_state(name: &str, values: &[f64], len: usize) -> Result<(), EnvError> {
+    if values.len() != len {
+        return Err(EnvError::BadState(format!(
+            "{name} has {} values, expected {len}",
+            values.len()
+        )));
+    }
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(i) => Err(EnvError::BadState(format!("{name}[{i}] = {} is not finite", values[i]))),
+        None => Ok(()),
+    }
+}
+
+impl<T: MujocoTask> Env for MujocoEnv<T> {
+    fn spec(&self) -> &EnvSpec {
+        &self.spec
+    }
+
+    fn reset(&mut self, seed: Option<u64>) -> Vec<f64> {
+        if let Some(seed) = seed {
+            self.rng = ChaCha8Rng::seed_from_u64(seed);
+        }
+        self.sim.data.reset();
+        let (qpos, qvel) = T::initial_state(&self.sim, &mut self.rng);
+        self.elapsed = 0;
+        self.last_info = None;
+        self.sim.set_qpos_qvel(&qpos, &qvel);
+        T::observe(&self.sim)
+    }
+
+    fn step(&mut self, action: &[f64]) -> Result<Step, EnvError> {
+        check_action(&self.spec, action)?;
+        let Transition { reward, terminated, info } = T::step(&mut self.sim, action);
+        self.elapsed += 1;
+        self.last_info = Some(info);
+        let mut truncated = self.elapsed >= T::MAX_EPISODE_STEPS;
+        if let Some(warnings) = self.sim.take_warnings() {
+            tracing::warn!(
+                step = self.elapsed,
+                time = self.sim.data.time(),
+                "{}: MuJoCo warned ({warnings}); the episode is truncated",
+                T::ID
+            );
+            truncated = true;
+        }
+        Ok(Step { obs: T::observe(&self.sim), reward, terminated, truncated })
+    }
+
+    fn state(&self) -> Vec<f64> {
+        [self.sim.qpos(), self.sim.qvel()].concat()
+    }
+
+    fn set_state(&mut self, state: &[f64]) -> Result<Vec<f64>, EnvError> {
+        let (nq, nv, _) = T::SIZES;
+        check_state("state (qpos ++ qvel)", state, nq + nv)?;
+        let (qpos, qvel) = state.split_at(nq);
+        self.sim.set_qpos_qvel(qpos, qvel);
+        Ok(T::observe(&self.sim))
+    }
+
+    fn info(&self) -> Vec<(&'static str, f64)> {
+        self.last_info.as_ref().map(T::info).unwrap_or_default()
+    }
+
+    fn snapshot(&self) -> Result<serde_json::Value, EnvError> {
+        let snapshot = MujocoSnapshot {
+            mj_state: self.sim.data.state(SNAPSHOT_STATE as u32).into_vec(),
+            elapsed: self.elapsed,
+            rng: self.rng.clone(),
+            last_info: self.last_info,
+        };
+        serde_json::to_value(snapshot).map_err(Self::snapshot_error)
+    }
+
+    fn restore(&mut self, snapshot: &serde_json::Value) -> Result<(), EnvError> {
+        let MujocoSnapshot { mj_state, elapsed, rng, last_info } =
+            parse_snapshot(&self.spec.id, snapshot)?;
+        let size = self.sim.data.model().state_size(SNAPSHOT_STATE as u32);
+        check_state("mj_state", &mj_state, size)?;
+        self.sim.data.set_state(&mj_state, SNAPSHOT_STATE as u32).map_err(Self::snapshot_error)?;
+        // Derived quantities need no `mj_forward`: the next `mj_step` recomputes them first.
+        self.elapsed = elapsed;
+        self.rng = rng;
+        self.last_info = last_info;
+        Ok(())
+    }
+}
