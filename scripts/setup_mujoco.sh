@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# Installs what Walker2d-v4 needs into .mujoco/ (git-ignored), idempotently:
+# Installs what the MuJoCo envs need into .mujoco/ (git-ignored), idempotently:
 #   .mujoco/lib/libmujoco.so.3.17.0 (+ libmujoco.so)   the MuJoCo 3.17.0 library mujoco-rs 7 binds
-#   .mujoco/walker2d.xml                                 Gymnasium 1.1.1's Walker2d-v4 model
+#   .mujoco/walker2d.xml, .mujoco/hopper.xml, ...        Gymnasium 1.1.1's v4 models (table below)
 # Both come from PyPI wheels (mujoco==3.17.0, gymnasium==1.1.1) and are checked by sha256.
+# The v4 models are self-contained XML files: no meshes, no <include>, builtin textures only.
 # A user's own MUJOCO_DYNAMIC_LINK_DIR is respected (then only the model is fetched), and a
 # system-wide MuJoCo 3.17.0 (pkg-config or the loader cache) is linked instead of downloaded.
 set -euo pipefail
@@ -10,7 +11,19 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 dest="$root/.mujoco"
 lib_sha=23496b023ee80fb61ab71167e94bc649f9941710fde96b18bb8204fb332523ad
-xml_sha=ac13373c7ac9003a5311c4704b314ed11149b3dd7600bbc02770487300f9ad2d
+# Gymnasium 1.1.1's gymnasium/envs/mujoco/assets/NAME and its sha256 (v4 envs use these files).
+models=(
+    "walker2d.xml ac13373c7ac9003a5311c4704b314ed11149b3dd7600bbc02770487300f9ad2d"
+    "hopper.xml 3ce93a055ffdcd83c0c701d2400768e40d2cbb9532f3c4ae33377c27f8b39f9e"
+    "half_cheetah.xml 11797a5d69e8ac955e89ca6fdd3a0087f1c990094fda401ac51420de1b6c5494"
+    "ant.xml cd5f83ef0ea35b0969e65d360c5bacd5b74ccaef6b27e4433b5168c605e3e2be"
+    "humanoid.xml 85816f372c826d2094b4a598918233bd9c5843b2439119eece2733bdc2e0d073"
+    "humanoidstandup.xml 9f72a3c4ef956d0d8b1fb555a6ae1a5c22334c5c58cf814ef987ea4d3880e8fc"
+    "swimmer.xml 25b0d46bf5522920fea6a579353aee39d391ad9e2a0574b53f83704c11b21b12"
+    "inverted_pendulum.xml 80910a9af85cd47072be82d6f92c5e6a115d0eecc3eb464e58542b285c89fb7f"
+    "inverted_double_pendulum.xml 2b4eadf03bd79a8772abd4c1a626b5755747f841801a694ea9528cc49211ba46"
+    "reacher.xml 3fabc64fc738326485a8231a9a649f784090a0c3d8215f8d2ccd6038b8e60cc4"
+)
 
 say() { echo "setup_mujoco: $*" >&2; }
 sha_ok() { [ -f "$1" ] && [ "$(sha256sum "$1" | cut -d' ' -f1)" = "$2" ]; }
@@ -22,7 +35,7 @@ fetch_wheel() {
     if [ -z "$py" ] || ! "$py" -m pip --version >/dev/null 2>&1; then
         say "python3 with pip is needed to fetch $1 from PyPI, and was not found."
         say "install it (Debian: apt-get install python3-pip), or set MUJOCO_DYNAMIC_LINK_DIR to a"
-        say "folder holding libmujoco.so.3.17.0 and put walker2d.xml (Gymnasium 1.1.1) at $dest/walker2d.xml"
+        say "folder holding libmujoco.so.3.17.0 and put Gymnasium 1.1.1's model XMLs (walker2d.xml, ...) in $dest/"
         exit 1
     fi
     if ! "$py" -m pip download --quiet --no-deps --only-binary=:all: \
@@ -79,13 +92,20 @@ else
 fi
 ln -sf libmujoco.so.3.17.0 "$dest/lib/libmujoco.so"
 
-if ! sha_ok "$dest/walker2d.xml" "$xml_sha"; then
-    say "fetching walker2d.xml (PyPI wheel gymnasium==1.1.1)"
-    fetch_wheel gymnasium==1.1.1 "$tmp"
-    extract "$tmp/gymnasium-1.1.1-*.whl" gymnasium/envs/mujoco/assets/walker2d.xml "$tmp/walker2d.xml"
-    if ! sha_ok "$tmp/walker2d.xml" "$xml_sha"; then
-        say "walker2d.xml from the wheel has an unexpected sha256; not installed"
+# The wheel is fetched once, and only if some model is missing or has another sha256.
+wheel_fetched=false
+for entry in "${models[@]}"; do
+    read -r name sha <<<"$entry"
+    sha_ok "$dest/$name" "$sha" && continue
+    if ! $wheel_fetched; then
+        say "fetching the MuJoCo models (PyPI wheel gymnasium==1.1.1)"
+        fetch_wheel gymnasium==1.1.1 "$tmp"
+        wheel_fetched=true
+    fi
+    extract "$tmp/gymnasium-1.1.1-*.whl" "gymnasium/envs/mujoco/assets/$name" "$tmp/$name"
+    if ! sha_ok "$tmp/$name" "$sha"; then
+        say "$name from the wheel has an unexpected sha256 ($(sha256sum "$tmp/$name" | cut -d' ' -f1)); not installed"
         exit 1
     fi
-    mv "$tmp/walker2d.xml" "$dest/walker2d.xml"
-fi
+    mv "$tmp/$name" "$dest/$name"
+done

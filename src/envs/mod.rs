@@ -8,7 +8,7 @@
 //!
 //! # Cargo features
 //!
-//! The MuJoCo envs (Walker2d-v4, on the [`mujoco`] core) need the `mujoco` feature, on by
+//! The MuJoCo envs (Walker2d-v4 and Hopper-v4, on the [`mujoco`] core) need the `mujoco` feature, on by
 //! default. It links MuJoCo 3.17.0 through mujoco-rs, whose build script finds the library in
 //! `MUJOCO_DYNAMIC_LINK_DIR` (`scripts/setup_mujoco.sh` installs it into `.mujoco/lib` of this
 //! crate, and this crate's `.cargo/config.toml` points there for builds inside it). With
@@ -35,12 +35,16 @@
 //! Without it set (a system-wide MuJoCo found by pkg-config) nothing is passed on.
 
 #[cfg(feature = "mujoco")]
+mod hopper;
+#[cfg(feature = "mujoco")]
 pub mod mujoco;
 mod pendulum;
 mod vec_env;
 #[cfg(feature = "mujoco")]
 mod walker2d;
 
+#[cfg(feature = "mujoco")]
+pub use hopper::{Hopper, HopperModel, HopperTask};
 pub use pendulum::Pendulum;
 pub use vec_env::{EpisodeEnd, SlotSnapshot, VecEnv, VecStep};
 #[cfg(feature = "mujoco")]
@@ -307,6 +311,7 @@ macro_rules! mujoco_entry {
 pub const REGISTRY: &[EnvEntry] = &[
     EnvEntry { id: "Pendulum-v1", build: EnvBuild::Ready(make_defaults::<Pendulum>) },
     mujoco_entry!("Walker2d-v4", walker2d::Walker2dTask),
+    mujoco_entry!("Hopper-v4", hopper::HopperTask),
 ];
 
 /// `n` default-constructed copies of `E`.
@@ -426,7 +431,7 @@ mod tests {
     #[cfg(feature = "mujoco")]
     #[test]
     fn mujoco_envs_are_known_with_the_feature() {
-        assert_eq!(env_ids(), ["Pendulum-v1", "Walker2d-v4"]);
+        assert_eq!(env_ids(), ["Pendulum-v1", "Walker2d-v4", "Hopper-v4"]);
     }
 
     #[cfg(not(feature = "mujoco"))]

@@ -294,6 +294,32 @@ impl MujocoSim {
     }
 }
 
+/// A locomotion step's progress along x, Gymnasium's `(x_position, x_velocity)` info: the root's
+/// `qpos[0]` after the step, and its mean velocity over the step.
+pub type XProgress = (f64, f64);
+
+/// [`MujocoSim::do_simulation`] for a task rewarded for moving its root (`qpos[0]`) along x.
+pub fn step_along_x(sim: &mut MujocoSim, action: &[f64]) -> XProgress {
+    let x_before = sim.qpos()[0];
+    sim.do_simulation(action);
+    let x_after = sim.qpos()[0];
+    (x_after, (x_after - x_before) / sim.dt())
+}
+
+/// The named values of an [`XProgress`], as [`MujocoTask::info`] returns them.
+pub fn x_progress_info(&(x_position, x_velocity): &XProgress) -> Vec<(&'static str, f64)> {
+    vec![("x_position", x_position), ("x_velocity", x_velocity)]
+}
+
+/// `qpos[1..]` ++ `clip(qvel, ±velocity_clip)`: the observation of the planar walkers, which
+/// leaves out the x position so that the policy cannot depend on it.
+pub fn obs_without_x(sim: &MujocoSim, velocity_clip: f64) -> Vec<f64> {
+    let mut obs = Vec::with_capacity(sim.qpos().len() - 1 + sim.qvel().len());
+    obs.extend_from_slice(&sim.qpos()[1..]);
+    obs.extend(sim.qvel().iter().map(|v| v.clamp(-velocity_clip, velocity_clip)));
+    obs
+}
+
 /// `base[i] + U(-scale, scale)` for every entry, drawn in order: Gymnasium's
 /// `base + np_random.uniform(low=-scale, high=scale, size=len)` (the reset noise of most tasks).
 pub fn uniform_noise(rng: &mut ChaCha8Rng, base: &[f64], scale: f64) -> Vec<f64> {
@@ -487,5 +513,26 @@ impl<T: MujocoTask> Env for MujocoEnv<T> {
         self.rng = rng;
         self.last_info = last_info;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn model_path_var_is_named_after_the_file() {
+        assert_eq!(model_path_var("walker2d.xml"), "CINDER_WALKER2D_XML");
+        assert_eq!(model_path_var("half_cheetah.xml"), "CINDER_HALF_CHEETAH_XML");
+    }
+
+    #[test]
+    fn uniform_noise_draws_in_order_within_the_scale() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let noisy = uniform_noise(&mut rng, &[1.0, -2.0, 0.0], 0.25);
+        let mut again = ChaCha8Rng::seed_from_u64(3);
+        let draws: Vec<f64> = (0..3).map(|_| again.random_range(-0.25..0.25)).collect();
+        assert_eq!(noisy, [1.0 + draws[0], -2.0 + draws[1], draws[2]]);
+        assert!(draws.iter().all(|d| d.abs() < 0.25));
     }
 }

@@ -7,7 +7,8 @@
 use rand_chacha::ChaCha8Rng;
 
 use super::mujoco::{
-    MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, sum_of_squares, uniform_noise,
+    MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, XProgress, obs_without_x,
+    step_along_x, sum_of_squares, uniform_noise, x_progress_info,
 };
 
 const FORWARD_REWARD_WEIGHT: f64 = 1.0;
@@ -53,8 +54,7 @@ impl MujocoTask for Walker2dTask {
     const MAX_EPISODE_STEPS: usize = 1000;
     const OBS_DIM: usize = 17;
 
-    /// `(x_position, x_velocity)`.
-    type Info = (f64, f64);
+    type Info = XProgress;
 
     fn initial_state(sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
         // Gymnasium draws all qpos noise first, then all qvel noise.
@@ -64,27 +64,20 @@ impl MujocoTask for Walker2dTask {
     }
 
     fn observe(sim: &MujocoSim) -> Vec<f64> {
-        let mut obs = Vec::with_capacity(Self::OBS_DIM);
-        obs.extend_from_slice(&sim.qpos()[1..]);
-        obs.extend(sim.qvel().iter().map(|v| v.clamp(-OBS_VELOCITY_CLIP, OBS_VELOCITY_CLIP)));
-        obs
+        obs_without_x(sim, OBS_VELOCITY_CLIP)
     }
 
     fn step(sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
-        let x_before = sim.qpos()[0];
-        sim.do_simulation(action);
-        let x_after = sim.qpos()[0];
-        let x_velocity = (x_after - x_before) / sim.dt();
-
+        let (x_position, x_velocity) = step_along_x(sim, action);
         let ctrl_cost = CTRL_COST_WEIGHT * sum_of_squares(action);
         let forward_reward = FORWARD_REWARD_WEIGHT * x_velocity;
         // The healthy reward is paid on every step, the terminating one included.
         let reward = (forward_reward + HEALTHY_REWARD) - ctrl_cost;
         let terminated = !Walker2d::is_healthy(sim.qpos());
-        Transition { reward, terminated, info: (x_after, x_velocity) }
+        Transition { reward, terminated, info: (x_position, x_velocity) }
     }
 
-    fn info(&(x_position, x_velocity): &Self::Info) -> Vec<(&'static str, f64)> {
-        vec![("x_position", x_position), ("x_velocity", x_velocity)]
+    fn info(info: &Self::Info) -> Vec<(&'static str, f64)> {
+        x_progress_info(info)
     }
 }
