@@ -38,7 +38,7 @@ pub struct Config {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct EnvConfig {
-    /// Gymnasium id: "Pendulum-v1" or "Walker2d-v4".
+    /// Gymnasium id: one of [`crate::envs::env_ids`] ("Pendulum-v1", "Walker2d-v4", ...).
     pub id: String,
     /// Env copies stepped as one batch.
     pub n_envs: usize,

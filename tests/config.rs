@@ -64,7 +64,7 @@ fn out_of_range_values_name_key_value_and_range() {
         ("nn.actor_hidden=[]", "nn.actor_hidden = [] is not allowed"),
         (
             "env.id=\"Foo-v0\"",
-            "env.id = \"Foo-v0\" is not allowed (allowed: Pendulum-v1, Walker2d-v4)",
+            "env.id = \"Foo-v0\" is not allowed (allowed: Pendulum-v1, Walker2d-v4, Hopper-v4)",
         ),
         (
             "agent.minibatch_size=1000",
