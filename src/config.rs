@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::agents::{A2CConfig, PPOConfig};
-use crate::envs::{env_ids, find_env};
+use crate::envs::REGISTRY;
 use crate::nn::NetConfig;
 
 /// A whole run's configuration.
@@ -38,7 +38,7 @@ pub struct Config {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct EnvConfig {
-    /// Gymnasium id: one of [`crate::envs::env_ids`] ("Pendulum-v1", "Walker2d-v4", ...).
+    /// Gymnasium id: one of [`crate::envs::REGISTRY`] ("Pendulum-v1", "Walker2d-v4", ...).
     pub id: String,
     /// Env copies stepped as one batch.
     pub n_envs: usize,
@@ -258,7 +258,9 @@ impl Config {
         let mut errors = Vec::new();
 
         let mut env = Checks::new(source, "env");
-        env.check(find_env(&self.env.id).is_some(), "id", &self.env.id, &env_ids().join(", "));
+        // Every registered id: one whose cargo feature is off fails later, saying so.
+        let ids: Vec<&str> = REGISTRY.iter().map(|entry| entry.id).collect();
+        env.check(ids.contains(&self.env.id.as_str()), "id", &self.env.id, &ids.join(", "));
         env.check(self.env.n_envs >= 1, "n_envs", self.env.n_envs, ">= 1");
         env.finish(&mut errors);
 
