@@ -205,7 +205,7 @@ impl Agent for LinearAgent {
 }
 
 fn copies(n: usize) -> VecEnv {
-    VecEnv::new((0..n).map(|_| Box::new(Line::new()) as Box<dyn Env>).collect(), 1)
+    VecEnv::new((0..n).map(|_| Box::new(Line::new()) as Box<dyn Env>).collect(), 1).unwrap()
 }
 
 fn main() -> ExitCode {

@@ -52,7 +52,7 @@ impl Collector {
         obs_norm: Option<ObsNormalizer>,
         reward_scaler: Option<RewardScaler>,
     ) -> Result<Self, EnvError> {
-        let obs = venv.reset(seed);
+        let obs = venv.reset(seed)?;
         let mut collector =
             Collector { venv, obs, obs_norm, reward_scaler, timing: CollectTiming::default() };
         collector.update_obs_stats();

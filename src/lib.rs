@@ -50,7 +50,7 @@
 //!     let envs = (0..n)
 //!         .map(|_| Box::new(Line { spec: spec.clone(), x: 0.0, t: 0 }) as Box<dyn Env>)
 //!         .collect();
-//!     VecEnv::new(envs, 1)
+//!     VecEnv::new(envs, 1).expect("copies of one env")
 //! }
 //!
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {

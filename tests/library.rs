@@ -67,7 +67,7 @@ impl Env for Line {
 }
 
 fn copies(n: usize) -> VecEnv {
-    VecEnv::new((0..n).map(|_| Box::new(Line::new()) as Box<dyn Env>).collect(), 1)
+    VecEnv::new((0..n).map(|_| Box::new(Line::new()) as Box<dyn Env>).collect(), 1).unwrap()
 }
 
 fn config() -> Config {

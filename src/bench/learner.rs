@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use cinder::Rollout;
 use cinder::agents::{Agent, AgentSeeds, PPOAgent, PPOConfig};
-use cinder::envs::{Env, EnvError, EnvSpec, Walker2d, Walker2dModel};
+use cinder::envs::{EnvError, EnvSpec, make_many};
 use cinder::nn::NetConfig;
 
 /// What [`learner_bench`] measured (fastest of several rounds, µs).
@@ -52,7 +52,7 @@ fn synthetic_rollout(n: usize, spec: &EnvSpec) -> Rollout {
 /// Times inference at a few batch sizes and the PPO minibatch update; `rounds` repetitions
 /// each, fastest reported.
 pub fn learner_bench(rounds: usize) -> Result<LearnerBenchReport, EnvError> {
-    let spec = Walker2d::new(&Walker2dModel::load_default()?).spec().clone();
+    let spec = make_many("Walker2d-v4", 1)?[0].spec().clone();
     let config =
         PPOConfig { n_steps: 2048, n_epochs: 1, minibatch_size: 64, ..PPOConfig::default() };
     let mut agent = PPOAgent::new(

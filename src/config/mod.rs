@@ -20,7 +20,7 @@ pub use reference::{reference_markdown, reference_toml};
 
 pub use crate::agents::AgentConfig;
 pub use crate::checks::{Checks, ConfigError};
-use crate::envs::ENV_IDS;
+use crate::envs::REGISTRY;
 use crate::nn::NetConfig;
 
 /// A whole run's configuration.
@@ -43,7 +43,7 @@ pub struct Config {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct EnvConfig {
-    /// Gymnasium id: "Pendulum-v1" or "Walker2d-v4".
+    /// Gymnasium id: one of [`crate::envs::REGISTRY`] ("Pendulum-v1", "Walker2d-v4", ...).
     pub id: String,
     /// Env copies stepped as one batch.
     pub n_envs: usize,
@@ -168,7 +168,9 @@ impl Config {
     /// Checks that `env.id` names a built-in env ([`crate::envs::make_many`] builds it).
     pub fn check_builtin_env(&self, source: &str) -> Result<(), ConfigError> {
         let mut env = Checks::new(source, "env");
-        env.check(ENV_IDS.contains(&self.env.id.as_str()), "id", &self.env.id, &ENV_IDS.join(", "));
+        // Every registered id: one whose cargo feature is off fails later, saying so.
+        let ids: Vec<&str> = REGISTRY.iter().map(|entry| entry.id).collect();
+        env.check(ids.contains(&self.env.id.as_str()), "id", &self.env.id, &ids.join(", "));
         env.into_result()
     }
 

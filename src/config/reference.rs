@@ -9,7 +9,7 @@ use serde_json::Value;
 
 use super::{Config, EvalConfig, TrainConfig};
 use crate::agents::{A2CConfig, AgentConfig, PPOConfig};
-use crate::envs::ENV_IDS;
+use crate::envs::REGISTRY;
 use crate::nn::NetConfig;
 
 /// One section of the reference: its name, its struct's defaults and schema.
@@ -44,7 +44,8 @@ pub fn reference_toml() -> String {
     probe.train.target_return = Some(0.0);
     let mut ranges = a2c.allowed_ranges();
     ranges.extend(probe.allowed_ranges());
-    ranges.push(("env.id".into(), format!("one of {} (or a user env's id)", ENV_IDS.join(", "))));
+    let ids: Vec<&str> = REGISTRY.iter().map(|entry| entry.id).collect();
+    ranges.push(("env.id".into(), format!("one of {} (or a user env's id)", ids.join(", "))));
 
     let mut ppo_section =
         Section::of("agent", &PPOConfig::default(), "algo = \"ppo\": PPO-Clip with GAE");

@@ -26,7 +26,7 @@ use run::Run;
 
 /// Builds `n` copies of the configured built-in env as a [`VecEnv`].
 pub fn build_venv(config: &Config, n: usize) -> Result<VecEnv, EnvError> {
-    Ok(VecEnv::new(make_many(&config.env.id, n)?, config.env.resolved_threads()))
+    VecEnv::new(make_many(&config.env.id, n)?, config.env.resolved_threads())
 }
 
 /// The evaluation seed of a run: every evaluation of the run, and `cinder eval` of its
