@@ -1,5 +1,5 @@
 //! The `cinder` command line: `train` (also the bare `cinder --config FILE`), `eval`, `report`,
-//! `plot`, `bench`.
+//! `plot`, `bench`, `render`.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -11,7 +11,7 @@ use crate::plot::learning_curves_svg;
 use crate::report::{RunCurve, RunGroup, markdown_table};
 use cinder::checkpoint::Checkpoint;
 use cinder::config::Config;
-use cinder::eval::evaluate;
+use cinder::eval::{EvalResult, evaluate};
 use cinder::train::{TrainError, TrainOptions, build_venv, eval_seed, train};
 
 /// On-policy deep RL (A2C, PPO) in Rust: train, evaluate and benchmark agents.
@@ -37,6 +37,8 @@ enum Command {
     Bench(BenchArgs),
     /// Learning curves of groups of runs (mean and min–max over seeds) as an SVG.
     Plot(PlotArgs),
+    /// Watch checkpoints' evaluation episodes: a GIF, an MP4 or PNG frames, tiled and labelled.
+    Render(crate::render::RenderArgs),
 }
 
 #[derive(Debug, Args)]
@@ -159,6 +161,7 @@ pub fn run(cli: Cli) -> Result<(), String> {
         (Some(Command::Report(args)), _) => run_report(args),
         (Some(Command::Bench(args)), _) => run_bench(args),
         (Some(Command::Plot(args)), _) => run_plot(args),
+        (Some(Command::Render(args)), _) => crate::render::run(args),
         (None, None) => Err("nothing to do: give --config FILE, or see `cinder --help`".into()),
     }
 }
@@ -291,15 +294,7 @@ fn run_eval(args: EvalArgs) -> Result<(), String> {
     let mut venv = build_venv(&config, episodes).map_err(|e| e.to_string())?;
     let spec = venv.spec().clone();
     let mut agent = ckpt.load_agent(&spec).map_err(|e| e.to_string())?;
-    let seed = match (args.seed, args.episodes_of_run_seed) {
-        (Some(seed), _) => seed,
-        (None, Some(run_seed)) => {
-            let mut other = config.clone();
-            other.train.seed = run_seed;
-            eval_seed(&other)
-        }
-        (None, None) => eval_seed(&config),
-    };
+    let seed = chosen_eval_seed(&config, args.seed, args.episodes_of_run_seed);
     let result = evaluate(agent.as_mut(), &mut venv, ckpt.normalizers.obs.as_ref(), seed)
         .map_err(|e| e.to_string())?;
     if args.json {
@@ -317,18 +312,38 @@ fn run_eval(args: EvalArgs) -> Result<(), String> {
         });
         println!("{json}");
     } else {
-        println!(
-            "{} ({} on {}, {} env steps): return {:.2} ± {:.2} over {} episodes (seed {seed})",
-            args.checkpoint.display(),
-            ckpt.meta.algo,
-            spec.id,
-            ckpt.meta.env_steps,
-            result.mean(),
-            result.std(),
-            episodes
-        );
+        println!("{}", eval_line(&args.checkpoint, &ckpt, &result, seed));
     }
     Ok(())
+}
+
+/// The evaluation seed `--seed` / `--episodes-of-run-seed` choose for a checkpoint of the run
+/// configured by `config` (`cinder eval` and `cinder render`): the given seed, else that of
+/// the run with train.seed `run_seed`, else the run's own.
+pub(crate) fn chosen_eval_seed(config: &Config, seed: Option<u64>, run_seed: Option<u64>) -> u64 {
+    match (seed, run_seed) {
+        (Some(seed), _) => seed,
+        (None, Some(run_seed)) => {
+            let mut other = config.clone();
+            other.train.seed = run_seed;
+            eval_seed(&other)
+        }
+        (None, None) => eval_seed(config),
+    }
+}
+
+/// `cinder eval`'s one-line result for the checkpoint in `dir`.
+pub(crate) fn eval_line(dir: &Path, ckpt: &Checkpoint, result: &EvalResult, seed: u64) -> String {
+    format!(
+        "{} ({} on {}, {} env steps): return {:.2} ± {:.2} over {} episodes (seed {seed})",
+        dir.display(),
+        ckpt.meta.algo,
+        ckpt.config.env.id,
+        ckpt.meta.env_steps,
+        result.mean(),
+        result.std(),
+        result.returns.len()
+    )
 }
 
 /// The run directories under `path`: itself if it is one, else its children that are.

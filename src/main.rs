@@ -1,9 +1,11 @@
 //! The `cinder` binary: the command line ([`cli`]) over the library, with the parts only the
-//! command line uses: benchmarks, reports and plots.
+//! command line uses: benchmarks, reports, plots and
+//! rendered episodes.
 
 mod bench;
 mod cli;
 mod plot;
+mod render;
 mod report;
 
 use std::io::IsTerminal;

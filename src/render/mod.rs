@@ -1,0 +1,189 @@
+//! `cinder render`: plays checkpoints' deterministic evaluation episodes exactly as
+//! `cinder eval` does, prints their returns, and writes what they look like as a GIF, an MP4
+//! or numbered PNG frames; several checkpoints are tiled side by side on the same start states.
+//!
+//! The pieces: [`record`] plays the episodes through the library's evaluation and keeps each
+//! step's state; [`scene`] draws a state as Gymnasium does (Pendulum-v1 in pure Rust,
+//! Walker2d-v4 through MuJoCo's renderer with the `render` feature); [`canvas`] tiles and
+//! labels the frames; [`encode`] writes them, atomically.
+
+mod canvas;
+mod encode;
+mod pendulum;
+mod record;
+mod scene;
+#[cfg(feature = "render")]
+mod walker2d;
+
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use clap::Args;
+
+use crate::cli::{chosen_eval_seed, eval_line};
+use canvas::{Image, text_scale};
+use cinder::checkpoint::Checkpoint;
+use encode::Output;
+use record::Played;
+use scene::{Scene, gymnasium_look, scene_for};
+
+/// `cinder render`'s command line.
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// A checkpoint folder (RUN/best, RUN/last, RUN/checkpoints/step_N); repeat it to tile
+    /// several policies side by side, left to right, all on the same start states.
+    #[arg(long = "checkpoint", value_name = "PATH", required = true)]
+    checkpoints: Vec<PathBuf>,
+    /// Episodes, played one after another.
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    episodes: usize,
+    /// Evaluation seed [default: the first checkpoint's run's own, as `cinder eval`'s].
+    #[arg(long, value_name = "N", conflicts_with = "episodes_of_run_seed")]
+    seed: Option<u64>,
+    /// Play the evaluation episodes of the run with this train.seed.
+    #[arg(long, value_name = "N")]
+    episodes_of_run_seed: Option<u64>,
+    /// Width of one tile in pixels [default: Gymnasium's, 500 for Pendulum-v1, 480 for
+    /// Walker2d-v4].
+    #[arg(long, value_name = "W", requires = "height")]
+    width: Option<u32>,
+    /// Height of one tile in pixels [default: Gymnasium's].
+    #[arg(long, value_name = "H", requires = "width")]
+    height: Option<u32>,
+    /// Frames per second of the output [default: the env's real time, 30 for Pendulum-v1,
+    /// 125 for Walker2d-v4]; a GIF keeps every k-th frame to play at most 30 per second.
+    #[arg(long, value_name = "F")]
+    fps: Option<f64>,
+    /// OUT.gif, OUT.mp4 (encoded by ffmpeg) or DIR/ (numbered PNG frames).
+    #[arg(short = 'o', long = "out", value_name = "OUT")]
+    out: PathBuf,
+}
+
+/// One tile: a checkpoint's label and its played episodes.
+struct Tile {
+    label: String,
+    played: Played,
+}
+
+/// Runs `cinder render`; the error is one line for the user.
+pub fn run(args: RenderArgs) -> Result<(), String> {
+    // Cheap checks first, so that bad input fails before any episode is played.
+    let output = Output::parse(&args.out)?;
+    output.check_encoder()?;
+    if args.episodes == 0 {
+        return Err("--episodes must be at least 1".into());
+    }
+    if let Some(fps) = args.fps.filter(|f| !(f.is_finite() && *f > 0.0)) {
+        return Err(format!("--fps {fps}: give a positive frame rate"));
+    }
+    let mut opened = Vec::new();
+    for dir in &args.checkpoints {
+        opened.push((dir, Checkpoint::open(dir).map_err(|e| e.to_string())?));
+    }
+    let env_id = opened[0].1.config.env.id.clone();
+    if let Some((dir, other)) = opened.iter().find(|(_, c)| c.config.env.id != env_id) {
+        return Err(format!(
+            "{} is a {} checkpoint, {} is {env_id}: tiles must show one env; render them apart",
+            dir.display(),
+            other.config.env.id,
+            opened[0].0.display()
+        ));
+    }
+    let look = gymnasium_look(&env_id)?;
+    let (width, height) = (args.width.unwrap_or(look.width), args.height.unwrap_or(look.height));
+    let mut scene = scene_for(&env_id, width, height)?;
+    let seed = chosen_eval_seed(&opened[0].1.config, args.seed, args.episodes_of_run_seed);
+    let mut tiles = Vec::new();
+    for (dir, ckpt) in &opened {
+        let played = record::play(dir, ckpt, args.episodes, seed)?;
+        println!("{}", eval_line(dir, ckpt, &played.result, seed));
+        let returns: Vec<String> =
+            played.result.returns.iter().map(|r| format!("{r:.2}")).collect();
+        println!("  returns: {}", returns.join(", "));
+        tiles.push(Tile { label: dir.display().to_string(), played });
+    }
+    let movie = Movie { tiles: &tiles, width, height };
+    movie.write(scene.as_mut(), &output, args.fps.unwrap_or(look.fps))
+}
+
+/// Tiles drawn side by side, frame after frame.
+struct Movie<'a> {
+    tiles: &'a [Tile],
+    width: u32,
+    height: u32,
+}
+
+impl Movie<'_> {
+    /// `(episode, frame)` of every frame: per episode, as many frames as its longest tile has.
+    fn timeline(&self) -> Vec<(usize, usize)> {
+        let episodes = self.tiles[0].played.episodes.len();
+        (0..episodes)
+            .flat_map(|e| {
+                let frames = self.tiles.iter().map(|t| t.played.episodes[e].len()).max();
+                (0..frames.unwrap_or(0)).map(move |k| (e, k))
+            })
+            .collect()
+    }
+
+    /// Frame `k` of episode `episode`, every tile drawn and labelled; a tile whose episode
+    /// ended holds its last frame.
+    fn compose(&self, scene: &mut dyn Scene, episode: usize, k: usize) -> Result<Image, String> {
+        let mut canvas = Image::new(self.width * self.tiles.len() as u32, self.height);
+        let mut tile_image = Image::new(self.width, self.height);
+        let episodes = self.tiles[0].played.episodes.len();
+        for (i, tile) in self.tiles.iter().enumerate() {
+            let frames = &tile.played.episodes[episode];
+            let frame = &frames[k.min(frames.len() - 1)];
+            scene.draw(&frame.state, frame.action.as_deref(), &mut tile_image)?;
+            let done = if k + 1 >= frames.len() { " (done)" } else { "" };
+            let lines = [
+                tile.label.clone(),
+                format!("episode {}/{episodes} step {}", episode + 1, frame.step),
+                format!("return {:.1}{done}", frame.return_so_far),
+            ];
+            tile_image.overlay(&lines, text_scale(self.width));
+            canvas.blit(&tile_image, i as u32 * self.width);
+        }
+        Ok(canvas)
+    }
+
+    /// Draws and encodes every kept frame of a `fps` stream into `output`, and says what it
+    /// wrote and how fast.
+    fn write(&self, scene: &mut dyn Scene, output: &Output, fps: f64) -> Result<(), String> {
+        let stride = output.stride(fps);
+        let out_fps = fps / stride as f64;
+        let frames: Vec<(usize, usize)> = self.timeline().into_iter().step_by(stride).collect();
+        let canvas_width = self.width * self.tiles.len() as u32;
+        let mut sink = output.open(canvas_width, self.height, out_fps)?;
+        let (mut drawing, mut encoding) = (Duration::ZERO, Duration::ZERO);
+        for &(episode, k) in &frames {
+            let start = Instant::now();
+            let image = self.compose(scene, episode, k)?;
+            drawing += start.elapsed();
+            let start = Instant::now();
+            sink.push(&image)?;
+            encoding += start.elapsed();
+        }
+        let start = Instant::now();
+        sink.finish()?;
+        encoding += start.elapsed();
+        let kept = if stride > 1 {
+            format!(" (every {stride}th frame of {fps} fps: GIF delays are whole 1/100 s)")
+        } else {
+            String::new()
+        };
+        let per_second = |d: Duration| frames.len() as f64 / d.as_secs_f64().max(1e-9);
+        println!(
+            "wrote {}: {} frames of {canvas_width}x{} at {out_fps} fps{kept}; drawing {:.1} s \
+             ({:.0} frames/s), encoding {:.1} s ({:.0} frames/s)",
+            output.path().display(),
+            frames.len(),
+            self.height,
+            drawing.as_secs_f64(),
+            per_second(drawing),
+            encoding.as_secs_f64(),
+            per_second(encoding)
+        );
+        Ok(())
+    }
+}

@@ -1,0 +1,123 @@
+//! Walker2d-v4 drawn by MuJoCo's own renderer (mujoco-rs's `MjRenderer`, offscreen on EGL),
+//! set up as Gymnasium 1.1.1's `rgb_array` mode sets it up (`mujoco_env.py`,
+//! `mujoco_rendering.py`):
+//!
+//! - the offscreen buffer is resized to the frame (`model.vis.global_.offwidth/offheight`);
+//! - no camera is named, so Gymnasium renders from the model's `"track"` camera as a fixed
+//!   camera (`mjCAMERA_FIXED`; that camera is `mode="trackcom"` in `walker2d.xml`). The
+//!   `DEFAULT_CAMERA_CONFIG` of `walker2d_v4.py` (trackbodyid 2, distance 4, lookat z 1.15,
+//!   elevation -20) sets fields of the free camera that a fixed camera does not read, so it
+//!   changes nothing in these frames;
+//! - default visual options and every geom category, as `mjv_updateScene(..., mjCAT_ALL)`.
+//!
+//! The scene is drawn from the state (qpos ++ qvel) after `mj_forward`, as after Gymnasium's
+//! `set_state`. Right after `env.step`, Gymnasium's `MjData` holds body poses computed at the
+//! start of the last of the step's `mj_step`s (2 ms before the state's qpos), so frames of a
+//! stepped episode can differ from Gymnasium's by that much motion.
+
+use std::sync::Arc;
+
+use mujoco_rs::prelude::{MjData, MjModel, MjtCamera, MjtObjBase, MjvCamera};
+use mujoco_rs::renderer::MjRenderer;
+
+use super::canvas::Image;
+use super::scene::Scene;
+use cinder::envs::Walker2dModel;
+
+/// Draws Walker2d-v4 states with MuJoCo.
+pub struct Walker2dScene {
+    data: MjData<Arc<MjModel>>,
+    renderer: MjRenderer,
+}
+
+impl Walker2dScene {
+    /// Opens MuJoCo's offscreen renderer for `width × height` frames of the Walker2d-v4 model.
+    pub fn new(width: u32, height: u32) -> Result<Self, String> {
+        let mut model =
+            Walker2dModel::load_default().map_err(|e| e.to_string())?.mj_model().clone();
+        let to_int = |n: u32| i32::try_from(n).map_err(|_| format!("frame size {n} is too large"));
+        model.vis_mut().global.offwidth = to_int(width)?;
+        model.vis_mut().global.offheight = to_int(height)?;
+        let track = model
+            .name_to_id(MjtObjBase::mjOBJ_CAMERA, "track")
+            .ok_or("the Walker2d-v4 model has no \"track\" camera: run scripts/setup_mujoco.sh")?;
+        let mut camera = MjvCamera::default();
+        camera.type_ = MjtCamera::mjCAMERA_FIXED as i32;
+        camera.fixedcamid = track as i32;
+        let model = Arc::new(model);
+        let renderer = MjRenderer::builder()
+            .width(width)
+            .height(height)
+            .camera(camera)
+            .build(&model)
+            .map_err(|e| {
+                format!(
+                    "no EGL device for MuJoCo's offscreen renderer ({e}): run \
+                     scripts/setup_render.sh to install Mesa's software EGL"
+                )
+            })?;
+        Ok(Walker2dScene { data: MjData::new(model), renderer })
+    }
+}
+
+impl Scene for Walker2dScene {
+    fn draw(
+        &mut self,
+        state: &[f64],
+        _action: Option<&[f64]>,
+        out: &mut Image,
+    ) -> Result<(), String> {
+        let nq = self.data.qpos().len();
+        let nv = self.data.qvel().len();
+        if state.len() != nq + nv {
+            return Err(format!("a Walker2d-v4 state has {} values, got {}", nq + nv, state.len()));
+        }
+        self.data.qpos_mut().copy_from_slice(&state[..nq]);
+        self.data.qvel_mut().copy_from_slice(&state[nq..]);
+        self.data.forward();
+        let failed =
+            |e: mujoco_rs::renderer::RendererError| format!("MuJoCo rendering failed: {e}");
+        self.renderer.sync_data(&mut self.data).map_err(failed)?;
+        self.renderer.render().map_err(failed)?;
+        let rgb = self.renderer.rgb_flat().ok_or("MuJoCo's renderer returned no RGB image")?;
+        out.rgb.copy_from_slice(rgb);
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use super::*;
+
+    /// Gymnasium's frame of a recorded state (scripts/reference/render_walker2d_frame.py) and
+    /// the state, as `[qpos ++ qvel]`.
+    fn gymnasium_frame() -> (Vec<u8>, Vec<f64>) {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures");
+        let file = std::fs::File::open(dir.join("walker2d_frame.png")).unwrap();
+        let mut reader = png::Decoder::new(std::io::BufReader::new(file)).read_info().unwrap();
+        let mut rgb = vec![0; reader.output_buffer_size().unwrap()];
+        let info = reader.next_frame(&mut rgb).unwrap();
+        assert_eq!((info.width, info.height, info.color_type), (480, 480, png::ColorType::Rgb));
+        let json = std::fs::read_to_string(dir.join("walker2d_frame.json")).unwrap();
+        let json: serde_json::Value = serde_json::from_str(&json).unwrap();
+        let values = |key: &str| -> Vec<f64> {
+            json[key].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect()
+        };
+        (rgb, [values("qpos"), values("qvel")].concat())
+    }
+
+    #[test]
+    fn frame_matches_gymnasium() {
+        let (reference, state) = gymnasium_frame();
+        let mut scene = Walker2dScene::new(480, 480).unwrap();
+        let mut image = Image::new(480, 480);
+        scene.draw(&state, None, &mut image).unwrap();
+        let total: u64 =
+            image.rgb.iter().zip(&reference).map(|(&a, &b)| a.abs_diff(b) as u64).sum();
+        let mean = total as f64 / reference.len() as f64;
+        println!("Walker2d-v4 frame vs Gymnasium's: mean |difference| {mean:.4} / 255 per channel");
+        assert!(mean <= 1.0, "mean |difference| {mean:.4} / 255 is above 1 / 255");
+    }
+}
