@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdin, Command, Stdio};
 
 use super::canvas::Image;
+use super::palette::Palette;
 
 /// GIFs play at most this many frames per second (their delays are whole 1/100 s, and many
 /// viewers slow down delays under 2/100 s): faster envs keep every k-th frame.
@@ -168,10 +169,12 @@ impl FrameSink for PngSink {
     }
 }
 
-/// An endlessly looping GIF, each frame with its own NeuQuant palette.
+/// An endlessly looping GIF in one palette, learnt from its first frame.
 struct GifSink {
     staged: Staged,
     encoder: gif::Encoder<BufWriter<File>>,
+    /// Learnt from the first frame.
+    palette: Option<Palette>,
     fps: f64,
     frames: usize,
 }
@@ -186,7 +189,7 @@ impl GifSink {
         let mut encoder = gif::Encoder::new(BufWriter::new(file), size(width)?, size(height)?, &[])
             .map_err(|e| format!("GIF: {e}"))?;
         encoder.set_repeat(gif::Repeat::Infinite).map_err(|e| format!("GIF: {e}"))?;
-        Ok(GifSink { staged, encoder, fps, frames: 0 })
+        Ok(GifSink { staged, encoder, palette: None, fps, frames: 0 })
     }
 }
 
@@ -195,9 +198,11 @@ impl FrameSink for GifSink {
         // Delays in 1/100 s, rounded without drift: frame i starts at round(100 i / fps).
         let start = |i: usize| (100.0 * i as f64 / self.fps).round() as u64;
         let delay = start(self.frames + 1) - start(self.frames);
-        // speed 10 of 1..=30: NeuQuant's sampling factor, a balance of colour and time.
+        let palette = self.palette.get_or_insert_with(|| Palette::learn(frame));
+        let (width, height) = (frame.width as u16, frame.height as u16);
+        let indices = palette.indices(frame);
         let mut gif_frame =
-            gif::Frame::from_rgb_speed(frame.width as u16, frame.height as u16, &frame.rgb, 10);
+            gif::Frame::from_palette_pixels(width, height, indices, palette.rgb(), None);
         gif_frame.delay = delay.clamp(1, u16::MAX as u64) as u16;
         self.encoder.write_frame(&gif_frame).map_err(|e| format!("GIF: {e}"))?;
         self.frames += 1;

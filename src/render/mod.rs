@@ -9,6 +9,7 @@
 
 mod canvas;
 mod encode;
+mod palette;
 mod pendulum;
 mod record;
 mod scene;
@@ -54,6 +55,11 @@ pub struct RenderArgs {
     /// 125 for Walker2d-v4]; a GIF keeps every k-th frame to play at most 30 per second.
     #[arg(long, value_name = "F")]
     fps: Option<f64>,
+    /// Walker2d-v4: draw with a 1024-pixel shadow map and no multisampling instead of
+    /// Gymnasium's 4096 pixels and 4 samples, about three times as fast (0.12 / 255 mean
+    /// difference from Gymnasium's frame; docs/benchmarks.md).
+    #[arg(long)]
+    fast: bool,
     /// OUT.gif, OUT.mp4 (encoded by ffmpeg) or DIR/ (numbered PNG frames).
     #[arg(short = 'o', long = "out", value_name = "OUT")]
     out: PathBuf,
@@ -91,7 +97,7 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
     }
     let look = gymnasium_look(&env_id)?;
     let (width, height) = (args.width.unwrap_or(look.width), args.height.unwrap_or(look.height));
-    let mut scene = scene_for(&env_id, width, height)?;
+    let mut scene = scene_for(&env_id, width, height, args.fast)?;
     let seed = chosen_eval_seed(&opened[0].1.config, args.seed, args.episodes_of_run_seed);
     let mut tiles = Vec::new();
     for (dir, ckpt) in &opened {

@@ -36,16 +36,25 @@ pub fn gymnasium_look(env_id: &str) -> Result<Look, String> {
     }
 }
 
-/// A scene drawing `env_id` into `width × height` frames.
-pub fn scene_for(env_id: &str, width: u32, height: u32) -> Result<Box<dyn Scene>, String> {
+/// A scene drawing `env_id` into `width × height` frames; `fast` trades MuJoCo's shadow and
+/// anti-aliasing quality for speed (Pendulum-v1 is fast as it is).
+pub fn scene_for(
+    env_id: &str,
+    width: u32,
+    height: u32,
+    fast: bool,
+) -> Result<Box<dyn Scene>, String> {
     match env_id {
         "Pendulum-v1" => Ok(Box::new(PendulumScene::new(width, height)?)),
         #[cfg(feature = "render")]
-        "Walker2d-v4" => Ok(Box::new(super::walker2d::Walker2dScene::new(width, height)?)),
+        "Walker2d-v4" => Ok(Box::new(super::walker2d::Walker2dScene::new(width, height, fast)?)),
         #[cfg(not(feature = "render"))]
-        "Walker2d-v4" => Err("Walker2d-v4 frames need MuJoCo's renderer: build cinder with the \
-                              `render` cargo feature (on by default)"
-            .into()),
+        "Walker2d-v4" => {
+            let _ = fast;
+            Err("Walker2d-v4 frames need MuJoCo's renderer: build cinder with the `render` cargo \
+                 feature (on by default)"
+                .into())
+        }
         other => Err(cannot_draw(other)),
     }
 }

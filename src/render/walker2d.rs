@@ -24,6 +24,10 @@ use super::canvas::Image;
 use super::scene::Scene;
 use cinder::envs::Walker2dModel;
 
+/// Side of the shadow map of `--fast` frames (Gymnasium's, the model's, is 4096): the shadow
+/// pass is most of the software renderer's time.
+pub const FAST_SHADOW_SIZE: i32 = 1024;
+
 /// Draws Walker2d-v4 states with MuJoCo.
 pub struct Walker2dScene {
     data: MjData<Arc<MjModel>>,
@@ -31,13 +35,18 @@ pub struct Walker2dScene {
 }
 
 impl Walker2dScene {
-    /// Opens MuJoCo's offscreen renderer for `width × height` frames of the Walker2d-v4 model.
-    pub fn new(width: u32, height: u32) -> Result<Self, String> {
+    /// Opens MuJoCo's offscreen renderer for `width × height` frames of the Walker2d-v4 model;
+    /// `fast` draws with a [`FAST_SHADOW_SIZE`] shadow map and no multisampling.
+    pub fn new(width: u32, height: u32, fast: bool) -> Result<Self, String> {
         let mut model =
             Walker2dModel::load_default().map_err(|e| e.to_string())?.mj_model().clone();
         let to_int = |n: u32| i32::try_from(n).map_err(|_| format!("frame size {n} is too large"));
         model.vis_mut().global.offwidth = to_int(width)?;
         model.vis_mut().global.offheight = to_int(height)?;
+        if fast {
+            model.vis_mut().quality.shadowsize = FAST_SHADOW_SIZE;
+            model.vis_mut().quality.offsamples = 0;
+        }
         let track = model
             .name_to_id(MjtObjBase::mjOBJ_CAMERA, "track")
             .ok_or("the Walker2d-v4 model has no \"track\" camera: run scripts/setup_mujoco.sh")?;
@@ -108,16 +117,25 @@ mod tests {
         (rgb, [values("qpos"), values("qvel")].concat())
     }
 
-    #[test]
-    fn frame_matches_gymnasium() {
+    /// Mean absolute difference per channel, in 1/255, of cinder's frame of the recorded state
+    /// from Gymnasium's.
+    fn difference(fast: bool) -> f64 {
         let (reference, state) = gymnasium_frame();
-        let mut scene = Walker2dScene::new(480, 480).unwrap();
+        let mut scene = Walker2dScene::new(480, 480, fast).unwrap();
         let mut image = Image::new(480, 480);
         scene.draw(&state, None, &mut image).unwrap();
         let total: u64 =
             image.rgb.iter().zip(&reference).map(|(&a, &b)| a.abs_diff(b) as u64).sum();
-        let mean = total as f64 / reference.len() as f64;
-        println!("Walker2d-v4 frame vs Gymnasium's: mean |difference| {mean:.4} / 255 per channel");
-        assert!(mean <= 1.0, "mean |difference| {mean:.4} / 255 is above 1 / 255");
+        total as f64 / reference.len() as f64
+    }
+
+    #[test]
+    fn frame_matches_gymnasium() {
+        let (exact, fast) = (difference(false), difference(true));
+        println!(
+            "Walker2d-v4 frame vs Gymnasium's: mean |difference| {exact:.4} / 255, --fast {fast:.4} / 255"
+        );
+        assert!(exact <= 1.0, "mean |difference| {exact:.4} / 255 is above 1 / 255");
+        assert!(fast <= 1.0, "--fast: mean |difference| {fast:.4} / 255 is above 1 / 255");
     }
 }
