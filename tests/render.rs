@@ -143,23 +143,24 @@ fn tiles_sit_side_by_side_in_png_frames() {
     }
 }
 
-#[test]
-fn mp4_holds_every_frame() {
-    let path = tmp("mp4").join("best.mp4");
-    let p = path.to_str().unwrap();
-    ok(&cinder(&["render", "--checkpoint", &checkpoint("best"), "-o", p]));
+/// `width,height,frame rate,frames` of the MP4 at `path`, as ffprobe counts them.
+fn probe(path: &str) -> String {
     let probe = Command::new("ffprobe")
         .args(["-v", "error", "-count_frames", "-select_streams", "v:0"])
-        .args([
-            "-show_entries",
-            "stream=width,height,nb_read_frames,r_frame_rate",
-            "-of",
-            "csv=p=0",
-            p,
-        ])
+        .args(["-show_entries", "stream=width,height,r_frame_rate,nb_read_frames"])
+        .args(["-of", "csv=p=0", path])
         .output()
         .expect("ffprobe runs (scripts/setup_render.sh installs ffmpeg)");
-    assert_eq!(String::from_utf8_lossy(&probe.stdout).trim(), format!("500,500,30/1,{FRAMES}"));
+    String::from_utf8_lossy(&probe.stdout).trim().to_string()
+}
+
+#[test]
+fn mp4_holds_every_frame() {
+    let dir = tmp("mp4");
+    let (path, fast) = (dir.join("best.mp4"), dir.join("fast.mp4"));
+    let (p, f) = (path.to_str().unwrap(), fast.to_str().unwrap());
+    ok(&cinder(&["render", "--checkpoint", &checkpoint("best"), "-o", p]));
+    assert_eq!(probe(p), format!("500,500,30/1,{FRAMES}"));
     let frame = Command::new("ffmpeg")
         .args([
             "-v",
@@ -178,6 +179,21 @@ fn mp4_holds_every_frame() {
         .unwrap();
     assert_eq!(frame.stdout.len(), 500 * 500 * 3);
     assert!(has_colour(&frame.stdout, [255, 255, 255]) && has_colour(&frame.stdout, ROD));
+    // Walker2d-v4's rate, on an odd frame size: no frame dropped, the size padded to even.
+    ok(&cinder(&[
+        "render",
+        "--checkpoint",
+        &checkpoint("best"),
+        "--fps",
+        "125",
+        "--width",
+        "99",
+        "--height",
+        "99",
+        "-o",
+        f,
+    ]));
+    assert_eq!(probe(f), format!("100,100,125/1,{FRAMES}"));
 }
 
 #[test]

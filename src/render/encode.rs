@@ -238,6 +238,8 @@ impl Mp4Sink {
             .args(["-hide_banner", "-loglevel", "error", "-y", "-f", "rawvideo"])
             .args(["-pix_fmt", "rgb24", "-video_size", &format!("{width}x{height}")])
             .args(["-framerate", &fps.to_string(), "-i", "-"])
+            // The output rate too: else ffmpeg 5 writes 125 fps input at 120 fps, dropping frames.
+            .args(["-r", &fps.to_string()])
             // yuv420p (what players expect) needs an even width and height.
             .args(["-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-preset", "fast"])
             .args(["-crf", "20", "-pix_fmt", "yuv420p", "-movflags", "+faststart", "-f", "mp4"])
