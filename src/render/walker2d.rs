@@ -50,9 +50,11 @@ impl Walker2dScene {
         let track = model
             .name_to_id(MjtObjBase::mjOBJ_CAMERA, "track")
             .ok_or("the Walker2d-v4 model has no \"track\" camera: run scripts/setup_mujoco.sh")?;
-        let mut camera = MjvCamera::default();
-        camera.type_ = MjtCamera::mjCAMERA_FIXED as i32;
-        camera.fixedcamid = track as i32;
+        let camera = MjvCamera {
+            type_: MjtCamera::mjCAMERA_FIXED as i32,
+            fixedcamid: track as i32,
+            ..MjvCamera::default()
+        };
         let model = Arc::new(model);
         let renderer = MjRenderer::builder()
             .width(width)
