@@ -117,7 +117,7 @@ impl Staged {
         // The extension stays last, so that ffmpeg also knows the format from the name.
         let tmp = dest.with_file_name(format!(".{}.partial-{name}", std::process::id()));
         let made = if is_dir { std::fs::create_dir(&tmp) } else { File::create(&tmp).map(drop) };
-        made.map_err(|e| format!("{}: {e}", tmp.display()))?;
+        made.map_err(|e| format!("-o {}: cannot write beside it ({e})", dest.display()))?;
         Ok(Staged { tmp, dest: dest.to_path_buf(), committed: false })
     }
 

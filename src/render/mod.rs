@@ -17,6 +17,8 @@ mod scene;
 mod walker2d;
 
 use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use clap::Args;
@@ -161,8 +163,16 @@ impl Movie<'_> {
         let frames: Vec<(usize, usize)> = self.timeline().into_iter().step_by(stride).collect();
         let canvas_width = self.width * self.tiles.len() as u32;
         let mut sink = output.open(canvas_width, self.height, out_fps)?;
+        let interrupted = Arc::new(AtomicBool::new(false));
+        let flag = Arc::clone(&interrupted);
+        ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed))
+            .map_err(|e| format!("installing the Ctrl-C handler: {e}"))?;
         let (mut drawing, mut encoding) = (Duration::ZERO, Duration::ZERO);
         for &(episode, k) in &frames {
+            if interrupted.load(Ordering::Relaxed) {
+                // Dropping the sink removes what it had written.
+                return Err(format!("interrupted: {} not written", output.path().display()));
+            }
             let start = Instant::now();
             let image = self.compose(scene, episode, k)?;
             drawing += start.elapsed();
