@@ -19,6 +19,7 @@ mod walker2d;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{SyncSender, sync_channel};
 use std::time::{Duration, Instant};
 
 use clap::Args;
@@ -26,7 +27,7 @@ use clap::Args;
 use crate::cli::{chosen_eval_seed, eval_line};
 use canvas::{Image, text_scale};
 use cinder::checkpoint::Checkpoint;
-use encode::Output;
+use encode::{FrameSink, Output};
 use record::Played;
 use scene::{Scene, gymnasium_look, scene_for};
 
@@ -110,15 +111,29 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
         println!("  returns: {}", returns.join(", "));
         tiles.push(Tile { label: dir.display().to_string(), played });
     }
-    let movie = Movie { tiles: &tiles, width, height };
+    let movie = Movie { tiles: &tiles, env_id, width, height, fast: args.fast };
     movie.write(scene.as_mut(), &output, args.fps.unwrap_or(look.fps))
 }
 
-/// Tiles drawn side by side, frame after frame.
+/// Threads that draw frames (software rendering: one per core, up to this many).
+const DRAW_THREADS: usize = 2;
+
+/// Why drawing stopped early.
+enum Stop {
+    /// Ctrl-C or SIGTERM.
+    Interrupted,
+    /// A frame could not be drawn or encoded.
+    Failed(String),
+}
+
+/// Tiles drawn side by side, frame after frame, by scenes of `env_id`.
 struct Movie<'a> {
     tiles: &'a [Tile],
+    env_id: String,
     width: u32,
     height: u32,
+    /// `--fast`.
+    fast: bool,
 }
 
 impl Movie<'_> {
@@ -167,19 +182,12 @@ impl Movie<'_> {
         let flag = Arc::clone(&interrupted);
         ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed))
             .map_err(|e| format!("installing the Ctrl-C handler: {e}"))?;
-        let (mut drawing, mut encoding) = (Duration::ZERO, Duration::ZERO);
-        for &(episode, k) in &frames {
-            if interrupted.load(Ordering::Relaxed) {
-                // Dropping the sink removes what it had written.
-                return Err(format!("interrupted: {} not written", output.path().display()));
-            }
-            let start = Instant::now();
-            let image = self.compose(scene, episode, k)?;
-            drawing += start.elapsed();
-            let start = Instant::now();
-            sink.push(&image)?;
-            encoding += start.elapsed();
-        }
+        let (drawing, mut encoding) = self
+            .draw_into(scene, &frames, sink.as_mut(), &interrupted)
+            .map_err(|e| match e {
+            Stop::Interrupted => format!("interrupted: {} not written", output.path().display()),
+            Stop::Failed(e) => e,
+        })?;
         let start = Instant::now();
         sink.finish()?;
         encoding += start.elapsed();
@@ -201,5 +209,67 @@ impl Movie<'_> {
             per_second(encoding)
         );
         Ok(())
+    }
+
+    /// Draws `frames` and pushes them to `sink` in order; returns the time spent drawing (or
+    /// waiting for drawn frames) and encoding. Frames are dealt round robin to this thread
+    /// (with `scene`) and [`DRAW_THREADS`]` - 1` more, each with a scene of its own.
+    fn draw_into(
+        &self,
+        scene: &mut dyn Scene,
+        frames: &[(usize, usize)],
+        sink: &mut dyn FrameSink,
+        interrupted: &AtomicBool,
+    ) -> Result<(Duration, Duration), Stop> {
+        let lanes = std::thread::available_parallelism().map_or(1, |n| n.get()).min(DRAW_THREADS);
+        std::thread::scope(|threads| {
+            let mut helpers = Vec::new();
+            for lane in 1..lanes {
+                let (sender, receiver) = sync_channel(2);
+                helpers.push(receiver);
+                threads.spawn(move || self.draw_lane(frames, lane, lanes, sender));
+            }
+            let (mut drawing, mut encoding) = (Duration::ZERO, Duration::ZERO);
+            for (i, &(episode, k)) in frames.iter().enumerate() {
+                if interrupted.load(Ordering::Relaxed) {
+                    return Err(Stop::Interrupted);
+                }
+                let start = Instant::now();
+                let image = match i % lanes {
+                    0 => self.compose(scene, episode, k),
+                    lane => helpers[lane - 1]
+                        .recv()
+                        .unwrap_or_else(|_| Err("a drawing thread stopped".into())),
+                }
+                .map_err(Stop::Failed)?;
+                drawing += start.elapsed();
+                let start = Instant::now();
+                sink.push(&image).map_err(Stop::Failed)?;
+                encoding += start.elapsed();
+            }
+            Ok((drawing, encoding))
+        })
+    }
+
+    /// On a helper thread: draws every `lanes`-th frame from `lane` on with a scene of its own
+    /// and sends them in order, until done, failed, or the receiver is gone.
+    fn draw_lane(
+        &self,
+        frames: &[(usize, usize)],
+        lane: usize,
+        lanes: usize,
+        sender: SyncSender<Result<Image, String>>,
+    ) {
+        let mut scene = match scene_for(&self.env_id, self.width, self.height, self.fast) {
+            Ok(scene) => scene,
+            Err(e) => return drop(sender.send(Err(e))),
+        };
+        for &(episode, k) in frames.iter().skip(lane).step_by(lanes) {
+            let image = self.compose(scene.as_mut(), episode, k);
+            let failed = image.is_err();
+            if sender.send(image).is_err() || failed {
+                return;
+            }
+        }
     }
 }
