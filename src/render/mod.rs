@@ -192,7 +192,12 @@ impl Movie<'_> {
         sink.finish()?;
         encoding += start.elapsed();
         let kept = if stride > 1 {
-            format!(" (every {stride}th frame of {fps} fps: GIF delays are whole 1/100 s)")
+            let nth = match stride {
+                2 => "2nd".to_string(),
+                3 => "3rd".to_string(),
+                n => format!("{n}th"),
+            };
+            format!(" (every {nth} frame of {fps} fps: GIF delays are whole 1/100 s)")
         } else {
             String::new()
         };

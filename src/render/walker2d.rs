@@ -13,7 +13,10 @@
 //! The scene is drawn from the state (qpos ++ qvel) after `mj_forward`, as after Gymnasium's
 //! `set_state`. Right after `env.step`, Gymnasium's `MjData` holds body poses computed at the
 //! start of the last of the step's `mj_step`s (2 ms before the state's qpos), so frames of a
-//! stepped episode can differ from Gymnasium's by that much motion.
+//! stepped episode can differ from Gymnasium's by that much motion: 0.19 / 255 mean absolute
+//! difference per channel on the step after the fixture's state
+//! (`scripts/reference/render_walker2d_frame.py` prints it). The fixture's own frame is
+//! Gymnasium's exactly (test `frame_matches_gymnasium`).
 
 use std::sync::Arc;
 
