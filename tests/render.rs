@@ -217,6 +217,7 @@ fn bad_input_fails_in_one_line_and_writes_nothing() {
     let cases: &[(&[&str], &str)] = &[
         (&["render", "--checkpoint", "/no/such/run", "-o", g], "/no/such/run"),
         (&["render", "--checkpoint", &best, "-o", "out.avi"], "unknown output type"),
+        (&["render", "--checkpoint", &best, "-o", "/no/such/dir/out.gif"], "does not exist"),
         (&["render", "--checkpoint", &best, "--checkpoint", w, "-o", g], "tiles must show one env"),
         (&["render", "--checkpoint", &best, "--episodes", "0", "-o", g], "--episodes"),
     ];

@@ -50,8 +50,17 @@ impl Output {
         }
     }
 
-    /// Checks that the encoder can run (ffmpeg for MP4) before any episode is played.
-    pub fn check_encoder(&self) -> Result<(), String> {
+    /// Checks, before any episode is played, that the output's folder exists and that the
+    /// encoder can run (ffmpeg for MP4).
+    pub fn check(&self) -> Result<(), String> {
+        let parent = self.path().parent().filter(|p| !p.as_os_str().is_empty());
+        if let Some(parent) = parent.filter(|p| !p.is_dir()) {
+            return Err(format!(
+                "-o {}: folder {} does not exist; create it or pick another -o",
+                self.path().display(),
+                parent.display()
+            ));
+        }
         if let Output::Mp4(_) = self {
             let found = Command::new("ffmpeg")
                 .arg("-version")

@@ -78,7 +78,7 @@ struct Tile {
 pub fn run(args: RenderArgs) -> Result<(), String> {
     // Cheap checks first, so that bad input fails before any episode is played.
     let output = Output::parse(&args.out)?;
-    output.check_encoder()?;
+    output.check()?;
     if args.episodes == 0 {
         return Err("--episodes must be at least 1".into());
     }
