@@ -1,5 +1,5 @@
 //! The `cinder` command line: `train` (also the bare `cinder --config FILE`), `eval`, `report`,
-//! `plot`, `bench`.
+//! `plot`, `bench`, `render`.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -10,6 +10,7 @@ use clap::{Args, Parser, Subcommand};
 use crate::plot::learning_curves_svg;
 use crate::report::{RunCurve, RunGroup, markdown_table};
 use cinder::config::Config;
+use cinder::eval::EvalResult;
 use cinder::policy::Policy;
 use cinder::train::{TrainError, TrainOptions, build_venv, eval_seed, train};
 
@@ -40,6 +41,8 @@ enum Command {
     Export(ExportArgs),
     /// The config reference: every key with its default, allowed values and meaning.
     Config(ConfigArgs),
+    /// Watch checkpoints' evaluation episodes: a GIF, an MP4 or PNG frames, tiled and labelled.
+    Render(crate::render::RenderArgs),
 }
 
 #[derive(Debug, Args)]
@@ -193,6 +196,7 @@ pub fn run(cli: Cli) -> Result<(), String> {
             print!("{reference}");
             Ok(())
         }
+        (Some(Command::Render(args)), _) => crate::render::run(args),
         (None, None) => Err("nothing to do: give --config FILE, or see `cinder --help`".into()),
     }
 }
@@ -332,15 +336,7 @@ fn run_eval(args: EvalArgs) -> Result<(), String> {
     }
     let mut venv = build_venv(config, episodes).map_err(|e| e.to_string())?;
     let spec = venv.spec().clone();
-    let seed = match (args.seed, args.episodes_of_run_seed) {
-        (Some(seed), _) => seed,
-        (None, Some(run_seed)) => {
-            let mut other = config.clone();
-            other.train.seed = run_seed;
-            eval_seed(&other)
-        }
-        (None, None) => eval_seed(config),
-    };
+    let seed = chosen_eval_seed(config, args.seed, args.episodes_of_run_seed);
     let result = policy.evaluate(&mut venv, seed).map_err(|e| e.to_string())?;
     if args.json {
         let json = serde_json::json!({
@@ -357,18 +353,38 @@ fn run_eval(args: EvalArgs) -> Result<(), String> {
         });
         println!("{json}");
     } else {
-        println!(
-            "{} ({} on {}, {} env steps): return {:.2} ± {:.2} over {} episodes (seed {seed})",
-            args.checkpoint.display(),
-            ckpt.meta.algo,
-            spec.id,
-            ckpt.meta.env_steps,
-            result.mean(),
-            result.std(),
-            episodes
-        );
+        println!("{}", eval_line(&args.checkpoint, &ckpt, &result, seed));
     }
     Ok(())
+}
+
+/// The evaluation seed `--seed` / `--episodes-of-run-seed` choose for a checkpoint of the run
+/// configured by `config` (`cinder eval` and `cinder render`): the given seed, else that of
+/// the run with train.seed `run_seed`, else the run's own.
+pub(crate) fn chosen_eval_seed(config: &Config, seed: Option<u64>, run_seed: Option<u64>) -> u64 {
+    match (seed, run_seed) {
+        (Some(seed), _) => seed,
+        (None, Some(run_seed)) => {
+            let mut other = config.clone();
+            other.train.seed = run_seed;
+            eval_seed(&other)
+        }
+        (None, None) => eval_seed(config),
+    }
+}
+
+/// `cinder eval`'s one-line result for the checkpoint in `dir`.
+pub(crate) fn eval_line(dir: &Path, ckpt: &Checkpoint, result: &EvalResult, seed: u64) -> String {
+    format!(
+        "{} ({} on {}, {} env steps): return {:.2} ± {:.2} over {} episodes (seed {seed})",
+        dir.display(),
+        ckpt.meta.algo,
+        ckpt.config.env.id,
+        ckpt.meta.env_steps,
+        result.mean(),
+        result.std(),
+        result.returns.len()
+    )
 }
 
 /// The run directories under `path`: itself if it is one, else its children that are.
