@@ -37,6 +37,8 @@ enum Command {
     Bench(BenchArgs),
     /// Learning curves of groups of runs (mean and min–max over seeds) as an SVG.
     Plot(PlotArgs),
+    /// Train many runs (grid points × seeds) at once, locally or as a Slurm job array.
+    Sweep(crate::sweep::SweepArgs),
 }
 
 #[derive(Debug, Args)]
@@ -159,6 +161,7 @@ pub fn run(cli: Cli) -> Result<(), String> {
         (Some(Command::Report(args)), _) => run_report(args),
         (Some(Command::Bench(args)), _) => run_bench(args),
         (Some(Command::Plot(args)), _) => run_plot(args),
+        (Some(Command::Sweep(args)), _) => crate::sweep::run(args),
         (None, None) => Err("nothing to do: give --config FILE, or see `cinder --help`".into()),
     }
 }
@@ -268,9 +271,11 @@ fn default_run_dir(config_path: &Path, seed: u64) -> PathBuf {
     PathBuf::from("runs").join(format!("{stem}-s{seed}-{now}"))
 }
 
-/// A run directory must be new or empty: an earlier run's files are never overwritten.
+/// A run directory must be new or empty (but for the log a sweep opened for the run): an
+/// earlier run's files are never overwritten.
 fn check_fresh_run_dir(dir: &Path) -> Result<(), String> {
-    match std::fs::read_dir(dir).map(|mut entries| entries.next().is_some()) {
+    let not_log = |e: &std::fs::DirEntry| e.file_name() != crate::sweep::LOG_FILE;
+    match std::fs::read_dir(dir).map(|entries| entries.flatten().any(|e| not_log(&e))) {
         Ok(true) => Err(format!(
             "{}: run directory already holds files; pick another --run-dir",
             dir.display()

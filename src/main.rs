@@ -1,10 +1,11 @@
 //! The `cinder` binary: the command line ([`cli`]) over the library, with the parts only the
-//! command line uses: benchmarks, reports and plots.
+//! command line uses: benchmarks, reports, plots and sweeps.
 
 mod bench;
 mod cli;
 mod plot;
 mod report;
+mod sweep;
 
 use std::io::IsTerminal;
 use std::process::ExitCode;

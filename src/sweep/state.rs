@@ -1,0 +1,158 @@
+//! Where a run stands, read from its directory alone: `summary.json` (done), `last/` (resumable)
+//! and the sweep's log, whose `[sweep]` lines record who started the run and how it exited.
+//! Nothing else is kept, so `--status`, a second sweep process and `cinder report` all see the
+//! same state, whether the runs were started by the local pool or by Slurm.
+
+use std::fmt;
+use std::io::Write as _;
+use std::path::Path;
+
+/// The file a sweep's child run writes its stdout and stderr to, in its run directory.
+pub const LOG_FILE: &str = "sweep.log";
+
+const STARTED: &str = "[sweep] started pid ";
+const EXITED: &str = "[sweep] exited with status ";
+
+/// The state of one run.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RunState {
+    /// Not started.
+    Pending,
+    /// A process is training it now.
+    Running {
+        /// The process id and host.
+        by: String,
+    },
+    /// Stopped before its end; `resumable` if `last/` can continue it.
+    Interrupted {
+        /// `last/resume.json` exists.
+        resumable: bool,
+    },
+    /// Exited with an error.
+    Failed {
+        /// The run's error line.
+        error: String,
+    },
+    /// Finished (`summary.json` written).
+    Done,
+}
+
+impl RunState {
+    /// The state of the run in `dir`.
+    pub fn of(dir: &Path) -> RunState {
+        if dir.join("summary.json").is_file() {
+            return RunState::Done;
+        }
+        let resumable = dir.join("last/resume.json").is_file();
+        let Ok(log) = std::fs::read_to_string(dir.join(LOG_FILE)) else {
+            return match (resumable, dir.exists()) {
+                (true, _) => RunState::Interrupted { resumable },
+                (false, true) if dir.join("config.toml").exists() => {
+                    RunState::Failed { error: "not finished, and no last/ to resume from".into() }
+                }
+                _ => RunState::Pending,
+            };
+        };
+        let last = log.lines().rev().find(|l| l.starts_with("[sweep] "));
+        if let Some(by) = last.and_then(|l| l.strip_prefix(STARTED)) {
+            return if process_alive(by) {
+                RunState::Running { by: by.to_string() }
+            } else {
+                RunState::Interrupted { resumable }
+            };
+        }
+        match last.and_then(|l| l.strip_prefix(EXITED)).map(str::trim) {
+            // 0: stopped by --stop-after-steps; 130 and 143: by SIGINT or SIGTERM.
+            Some("0" | "130" | "143" | "signal") | None => RunState::Interrupted { resumable },
+            Some(status) => RunState::Failed { error: error_line(&log, status) },
+        }
+    }
+
+    /// Env steps reached, from the run's last evaluation log line (0 if none).
+    pub fn steps_in(dir: &Path) -> u64 {
+        let log = std::fs::read_to_string(dir.join(LOG_FILE)).unwrap_or_default();
+        log.lines()
+            .rev()
+            .find_map(|l| {
+                let rest = &l[l.find("eval at ")? + "eval at ".len()..];
+                rest.split_once(" steps").and_then(|(n, _)| n.parse().ok())
+            })
+            .unwrap_or(0)
+    }
+}
+
+impl fmt::Display for RunState {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            RunState::Pending => write!(f, "pending"),
+            RunState::Running { by } => write!(f, "running (pid {by})"),
+            RunState::Interrupted { resumable: true } => write!(f, "interrupted (resumable)"),
+            RunState::Interrupted { resumable: false } => {
+                write!(f, "interrupted before its first checkpoint (starts over)")
+            }
+            RunState::Failed { error } => write!(f, "failed: {error}"),
+            RunState::Done => write!(f, "done"),
+        }
+    }
+}
+
+/// The run's own error line (`cinder: ...`), else the exit status.
+fn error_line(log: &str, status: &str) -> String {
+    log.lines()
+        .rev()
+        .find_map(|l| l.strip_prefix("cinder: "))
+        .map_or_else(|| format!("exit status {status}"), str::to_string)
+}
+
+/// This host's name, to tell whether a recorded pid is ours to check.
+fn host() -> String {
+    std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .map_or_else(|_| "localhost".into(), |h| h.trim().to_string())
+}
+
+/// Whether `pid on host` (as a start line records it) still runs; a process on another host
+/// is taken to run.
+fn process_alive(by: &str) -> bool {
+    let mut words = by.split(" on ");
+    let (Some(pid), Some(on)) = (words.next(), words.next()) else { return false };
+    on.trim() != host() || Path::new("/proc").join(pid.trim()).exists()
+}
+
+/// Appends the start line of the child `pid` to the log.
+pub fn log_started(log: &mut std::fs::File, pid: u32) -> std::io::Result<()> {
+    writeln!(log, "{STARTED}{pid} on {}", host())
+}
+
+/// Appends the exit line (`status` None: killed by a signal) to the log.
+pub fn log_exited(log: &mut std::fs::File, status: Option<i32>) -> std::io::Result<()> {
+    let status = status.map_or("signal".to_string(), |s| s.to_string());
+    writeln!(log, "{EXITED}{status}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_log_tells_the_state() {
+        let dir = std::env::temp_dir().join(format!("cinder-state-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        assert_eq!(RunState::of(&dir), RunState::Pending);
+        std::fs::create_dir_all(&dir).unwrap();
+        let write = |text: &str| std::fs::write(dir.join(LOG_FILE), text).unwrap();
+        write(&format!("{STARTED}{} on {}\n", std::process::id(), host()));
+        assert!(matches!(RunState::of(&dir), RunState::Running { .. }));
+        write(&format!("{STARTED}{} on {}\n", u32::MAX, host()));
+        assert_eq!(RunState::of(&dir), RunState::Interrupted { resumable: false });
+        write(&format!(
+            "{STARTED}1 on h\nINFO eval at 1024 steps: x\ncinder: bad thing\n{EXITED}1\n"
+        ));
+        assert_eq!(RunState::of(&dir), RunState::Failed { error: "bad thing".into() });
+        assert_eq!(RunState::steps_in(&dir), 1024);
+        write(&format!("{STARTED}1 on h\n{EXITED}130\n"));
+        assert_eq!(RunState::of(&dir), RunState::Interrupted { resumable: false });
+        std::fs::write(dir.join("summary.json"), "{}").unwrap();
+        assert_eq!(RunState::of(&dir), RunState::Done);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
