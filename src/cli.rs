@@ -7,8 +7,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Args, Parser, Subcommand};
 
-use crate::plot::learning_curves_svg;
-use crate::report::{RunCurve, RunGroup, markdown_table};
+use crate::plot::learning_curves;
+use crate::report::{RunGroup, Skipped, common_target, find_runs, group_runs};
 use cinder::checkpoint::Checkpoint;
 use cinder::config::Config;
 use cinder::eval::evaluate;
@@ -31,11 +31,11 @@ enum Command {
     Train(TrainArgs),
     /// Evaluate a checkpoint with its deterministic policy.
     Eval(EvalArgs),
-    /// Per-seed results of finished runs as a Markdown table.
+    /// Results of finished runs as Markdown tables, per setting (and per seed for one).
     Report(ReportArgs),
     /// Speed benchmarks (a benchmark, not a test: run it on an idle machine).
     Bench(BenchArgs),
-    /// Learning curves of groups of runs (mean and min–max over seeds) as an SVG.
+    /// Learning curves of groups of runs (mean and min–max over seeds) as an SVG or PNG.
     Plot(PlotArgs),
     /// Train many runs (grid points × seeds) at once, locally or as a Slurm job array.
     Sweep(crate::sweep::SweepArgs),
@@ -74,26 +74,38 @@ enum BenchWhat {
 
 #[derive(Debug, Args)]
 struct ReportArgs {
-    /// Run directories, or folders holding run directories (one per seed).
+    /// Run directories, or folders holding them at any depth (a sweep, a mix of settings).
     #[arg(required = true, value_name = "RUN")]
     runs: Vec<PathBuf>,
-    /// Report the first env step at which the evaluation return reached this.
+    /// Report the first env step at which the evaluation return reached this [default: the
+    /// runs' train.target_return, if they agree].
     #[arg(long, value_name = "RETURN", allow_negative_numbers = true)]
     target: Option<f64>,
+    /// Group by this config key alone (e.g. agent.lr), averaging over everything else
+    /// [default: by algorithm, env and every key that differs between runs].
+    #[arg(long, value_name = "KEY")]
+    group_by: Option<String>,
 }
 
 #[derive(Debug, Args)]
 struct PlotArgs {
+    /// Folders of runs, grouped as `cinder report` groups them (one curve per group).
+    #[arg(value_name = "RUN", required_unless_present = "groups", conflicts_with = "groups")]
+    runs: Vec<PathBuf>,
+    /// With RUN folders: group by this config key alone (as for `report`).
+    #[arg(long, value_name = "KEY", requires = "runs")]
+    group_by: Option<String>,
     /// A curve: `LABEL=FOLDER`, the folder holding one run directory per seed (repeatable).
-    #[arg(long = "group", required = true, value_name = "LABEL=FOLDER")]
+    #[arg(long = "group", value_name = "LABEL=FOLDER")]
     groups: Vec<String>,
-    /// Output SVG file.
+    /// Output file, `.svg` or `.png`.
     #[arg(long, value_name = "FILE")]
     out: PathBuf,
     /// Title above the plot.
     #[arg(long, default_value = "")]
     title: String,
-    /// Draw a dashed line at this return (e.g. the target).
+    /// Draw a dashed line at this return [default: the runs' train.target_return, if they
+    /// agree].
     #[arg(long, value_name = "RETURN", allow_negative_numbers = true)]
     target: Option<f64>,
 }
@@ -336,50 +348,50 @@ fn run_eval(args: EvalArgs) -> Result<(), String> {
     Ok(())
 }
 
-/// The run directories under `path`: itself if it is one, else its children that are.
-fn run_dirs(path: &Path) -> Result<Vec<PathBuf>, String> {
-    if path.join("eval.csv").is_file() {
-        return Ok(vec![path.to_path_buf()]);
+/// Says which runs a report or plot leaves out, and why.
+fn tell_skipped(skipped: &[Skipped]) {
+    for skip in skipped {
+        eprintln!("cinder: skipped {}: {}", skip.dir.display(), skip.why);
     }
-    let entries = std::fs::read_dir(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let mut dirs: Vec<PathBuf> = entries
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.join("eval.csv").is_file())
-        .collect();
-    dirs.sort();
-    if dirs.is_empty() {
-        return Err(format!("{}: holds no run directory (no eval.csv)", path.display()));
-    }
-    Ok(dirs)
-}
-
-fn read_group(label: &str, paths: &[PathBuf]) -> Result<RunGroup, String> {
-    let mut runs = Vec::new();
-    for path in paths {
-        for dir in run_dirs(path)? {
-            runs.push(RunCurve::read(&dir)?);
-        }
-    }
-    runs.sort_by_key(|r| r.seed);
-    Ok(RunGroup { label: label.to_string(), runs })
 }
 
 fn run_report(args: ReportArgs) -> Result<(), String> {
-    let group = read_group("", &args.runs)?;
-    print!("{}", markdown_table(&group, args.target));
+    let (runs, skipped) = find_runs(&args.runs)?;
+    tell_skipped(&skipped);
+    if runs.is_empty() {
+        return Err("no finished run to report".into());
+    }
+    let groups = group_runs(runs, args.group_by.as_deref())?;
+    let target = args.target.or_else(|| common_target(&groups));
+    print!("{}", crate::report::groups_table(&groups, target));
+    if let [group] = &groups[..] {
+        print!("\n{}", crate::report::seeds_table(group, target));
+    }
     Ok(())
 }
 
 fn run_plot(args: PlotArgs) -> Result<(), String> {
-    let mut groups = Vec::new();
+    let mut groups: Vec<RunGroup> = Vec::new();
     for spec in &args.groups {
         let (label, folder) = spec
             .split_once('=')
             .ok_or_else(|| format!("--group {spec:?}: expected LABEL=FOLDER"))?;
-        groups.push(read_group(label, &[PathBuf::from(folder)])?);
+        let (mut runs, skipped) = find_runs(&[PathBuf::from(folder)])?;
+        tell_skipped(&skipped);
+        runs.sort_by_key(|r| r.seed);
+        groups.push(RunGroup { label: label.to_string(), columns: Vec::new(), runs });
     }
-    let svg = learning_curves_svg(&args.title, &groups, args.target);
-    std::fs::write(&args.out, svg).map_err(|e| format!("{}: {e}", args.out.display()))?;
+    if !args.runs.is_empty() {
+        let (runs, skipped) = find_runs(&args.runs)?;
+        tell_skipped(&skipped);
+        groups = group_runs(runs, args.group_by.as_deref())?;
+    }
+    groups.retain(|g| !g.runs.is_empty());
+    if groups.is_empty() {
+        return Err("no finished run to plot".into());
+    }
+    let target = args.target.or_else(|| common_target(&groups));
+    learning_curves(&args.out, &args.title, &groups, target)?;
     println!("wrote {}", args.out.display());
     Ok(())
 }

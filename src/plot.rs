@@ -1,33 +1,32 @@
-//! Learning-curve plots as SVG: evaluation return against env steps, one colour per group,
-//! the mean over seeds as a line and the min–max over seeds as a band.
+//! Learning-curve plots with `plotters`, as SVG or PNG (by the file's extension): evaluation
+//! return against env steps, one colour per group, the mean over seeds as a line and the
+//! min–max over seeds as a band. Text is drawn with DejaVu Sans compiled into the binary
+//! (`assets/fonts/`), so PNGs come out the same on machines without any system font.
 
-use std::fmt::Write as _;
+use std::path::Path;
+use std::sync::Once;
 
-use crate::report::{RunGroup, aggregate};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::{FontStyle, register_font};
 
-const WIDTH: f64 = 820.0;
-const HEIGHT: f64 = 500.0;
-const LEFT: f64 = 80.0;
-const RIGHT: f64 = 20.0;
-const TOP: f64 = 50.0;
-const BOTTOM: f64 = 60.0;
-const COLOURS: [&str; 8] =
-    ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"];
+use crate::report::{RunGroup, aggregate, seeds};
 
-/// About 4–7 round tick values covering `[lo, hi]`.
-fn ticks(lo: f64, hi: f64) -> Vec<f64> {
-    let span = (hi - lo).max(1e-9);
-    let raw = span / 6.0;
-    let mag = 10f64.powf(raw.log10().floor());
-    let step = [1.0, 2.0, 2.5, 5.0, 10.0]
-        .iter()
-        .map(|m| m * mag)
-        .find(|s| span / s <= 6.0)
-        .unwrap_or(10.0 * mag);
-    let first = (lo / step).ceil() as i64;
-    let last = (hi / step).floor() as i64;
-    (first..=last).map(|k| k as f64 * step).collect()
-}
+/// The embedded font (DejaVu Sans, Bitstream Vera license: `assets/fonts/DejaVuSans-LICENSE.txt`).
+const FONT_BYTES: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
+/// The family name the plots ask for.
+const FONT: &str = "sans-serif";
+const SIZE: (u32, u32) = (900, 540);
+const COLOURS: [RGBColor; 8] = [
+    RGBColor(0x1f, 0x77, 0xb4),
+    RGBColor(0xd6, 0x27, 0x28),
+    RGBColor(0x2c, 0xa0, 0x2c),
+    RGBColor(0xff, 0x7f, 0x0e),
+    RGBColor(0x94, 0x67, 0xbd),
+    RGBColor(0x8c, 0x56, 0x4b),
+    RGBColor(0xe3, 0x77, 0xc2),
+    RGBColor(0x17, 0xbe, 0xcf),
+];
 
 /// `1.5M`, `200k`, `0`.
 fn steps_label(v: f64) -> String {
@@ -45,150 +44,115 @@ fn trim(v: f64) -> String {
     s.trim_end_matches('0').trim_end_matches('.').to_string()
 }
 
-fn escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+/// One group's curve, ready to draw.
+struct Curve {
+    label: String,
+    colour: RGBColor,
+    /// `(step, mean, min, max)`.
+    points: Vec<(u64, f64, f64, f64)>,
 }
 
-/// An SVG of the groups' learning curves; `hline` draws a dashed reference (e.g. a target).
-pub fn learning_curves_svg(title: &str, groups: &[RunGroup], hline: Option<f64>) -> String {
-    let curves: Vec<_> = groups.iter().map(aggregate).collect();
-    let points = curves.iter().flatten();
+/// The axes' ranges: all steps, and all returns (band and `hline`) with a 5 % margin.
+fn ranges(curves: &[Curve], hline: Option<f64>) -> (f64, (f64, f64)) {
+    let points = curves.iter().flat_map(|c| &c.points);
     let x_max = points.clone().map(|p| p.0 as f64).fold(0.0, f64::max).max(1.0);
-    let mut y_lo = points.clone().map(|p| p.2).fold(f64::INFINITY, f64::min);
-    let mut y_hi = points.map(|p| p.3).fold(f64::NEG_INFINITY, f64::max);
-    if let Some(h) = hline {
-        y_lo = y_lo.min(h);
-        y_hi = y_hi.max(h);
-    }
-    if !y_lo.is_finite() {
-        (y_lo, y_hi) = (0.0, 1.0);
-    }
-    let pad = (y_hi - y_lo).max(1.0) * 0.05;
-    let (y_lo, y_hi) = (y_lo - pad, y_hi + pad);
-    let (pw, ph) = (WIDTH - LEFT - RIGHT, HEIGHT - TOP - BOTTOM);
-    let x = |v: f64| LEFT + v / x_max * pw;
-    let y = |v: f64| TOP + (y_hi - v) / (y_hi - y_lo) * ph;
+    let lo = points.clone().map(|p| p.2).chain(hline).fold(f64::INFINITY, f64::min);
+    let hi = points.map(|p| p.3).chain(hline).fold(f64::NEG_INFINITY, f64::max);
+    let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) };
+    let pad = (hi - lo).max(1.0) * 0.05;
+    (x_max, (lo - pad, hi + pad))
+}
 
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{WIDTH}" height="{HEIGHT}" viewBox="0 0 {WIDTH} {HEIGHT}" font-family="sans-serif" font-size="13">"#
-    );
-    let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
-    let _ = writeln!(
-        s,
-        r#"<text x="{}" y="28" text-anchor="middle" font-size="16">{}</text>"#,
-        WIDTH / 2.0,
-        escape(title)
-    );
-    // Grid and ticks.
-    for t in ticks(0.0, x_max) {
-        let _ = writeln!(
-            s,
-            r##"<line x1="{0:.1}" y1="{TOP}" x2="{0:.1}" y2="{1:.1}" stroke="#e5e5e5"/>"##,
-            x(t),
-            TOP + ph
-        );
-        let _ = writeln!(
-            s,
-            r#"<text x="{:.1}" y="{:.1}" text-anchor="middle">{}</text>"#,
-            x(t),
-            TOP + ph + 18.0,
-            steps_label(t)
-        );
+/// Draws the groups' learning curves into `out` (`.svg` or `.png`); `hline` draws a dashed
+/// reference (e.g. the target).
+pub fn learning_curves(
+    out: &Path,
+    title: &str,
+    groups: &[RunGroup],
+    hline: Option<f64>,
+) -> Result<(), String> {
+    static REGISTER: Once = Once::new();
+    REGISTER.call_once(|| {
+        // The font is compiled in and known to parse; a failure would show as missing text.
+        let _ = register_font(FONT, FontStyle::Normal, FONT_BYTES);
+    });
+    let curves: Vec<Curve> = groups
+        .iter()
+        .enumerate()
+        .map(|(k, g)| Curve {
+            label: format!("{} (mean, band min–max of {})", g.label, seeds(g.runs.len())),
+            colour: COLOURS[k % COLOURS.len()],
+            points: aggregate(g),
+        })
+        .collect();
+    let fail = |e: String| format!("{}: {e}", out.display());
+    match out.extension().and_then(|e| e.to_str()) {
+        Some("svg") => draw(SVGBackend::new(out, SIZE).into_drawing_area(), title, &curves, hline)
+            .map_err(|e| fail(e.to_string())),
+        Some("png") => {
+            draw(BitMapBackend::new(out, SIZE).into_drawing_area(), title, &curves, hline)
+                .map_err(|e| fail(e.to_string()))
+        }
+        _ => Err(format!("{}: the plot must be a .svg or .png file", out.display())),
     }
-    for t in ticks(y_lo, y_hi) {
-        let _ = writeln!(
-            s,
-            r##"<line x1="{LEFT}" y1="{0:.1}" x2="{1:.1}" y2="{0:.1}" stroke="#e5e5e5"/>"##,
-            y(t),
-            LEFT + pw
-        );
-        let _ = writeln!(
-            s,
-            r#"<text x="{:.1}" y="{:.1}" text-anchor="end">{}</text>"#,
-            LEFT - 6.0,
-            y(t) + 4.0,
-            trim(t)
-        );
+}
+
+/// Draws the chart on `root`: axes with their units, bands, mean lines, `hline`, legend.
+fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    title: &str,
+    curves: &[Curve],
+    hline: Option<f64>,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    root.fill(&WHITE)?;
+    let (x_max, (y_lo, y_hi)) = ranges(curves, hline);
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, (FONT, 20))
+        .margin(15)
+        .x_label_area_size(50)
+        .y_label_area_size(75)
+        .build_cartesian_2d(0.0..x_max, y_lo..y_hi)?;
+    chart
+        .configure_mesh()
+        .x_desc("environment steps")
+        .y_desc("evaluation return (deterministic policy, mean of episodes)")
+        .x_label_formatter(&|v| steps_label(*v))
+        .y_label_formatter(&|v| trim(*v))
+        .label_style((FONT, 14))
+        .axis_desc_style((FONT, 15))
+        .bold_line_style(RGBColor(0xdd, 0xdd, 0xdd))
+        .light_line_style(WHITE)
+        .draw()?;
+    for curve in curves {
+        let upper = curve.points.iter().map(|p| (p.0 as f64, p.3));
+        let lower = curve.points.iter().rev().map(|p| (p.0 as f64, p.2));
+        let band = Polygon::new(upper.chain(lower).collect::<Vec<_>>(), curve.colour.mix(0.18));
+        chart.draw_series(std::iter::once(band))?;
     }
-    let _ = writeln!(
-        s,
-        r#"<rect x="{LEFT}" y="{TOP}" width="{pw}" height="{ph}" fill="none" stroke="black"/>"#
-    );
-    let _ = writeln!(
-        s,
-        r#"<text x="{:.1}" y="{:.1}" text-anchor="middle">environment steps</text>"#,
-        LEFT + pw / 2.0,
-        HEIGHT - 15.0
-    );
-    let _ = writeln!(
-        s,
-        r#"<text x="18" y="{0:.1}" text-anchor="middle" transform="rotate(-90 18 {0:.1})">evaluation return (deterministic policy)</text>"#,
-        TOP + ph / 2.0
-    );
+    for curve in curves {
+        let colour = curve.colour;
+        let line = curve.points.iter().map(|p| (p.0 as f64, p.1));
+        chart
+            .draw_series(LineSeries::new(line, colour.stroke_width(2)))?
+            .label(curve.label.as_str())
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], colour.stroke_width(3)));
+    }
     if let Some(h) = hline {
-        let _ = writeln!(
-            s,
-            r##"<line x1="{LEFT}" y1="{0:.1}" x2="{1:.1}" y2="{0:.1}" stroke="#555" stroke-dasharray="6 4"/>"##,
-            y(h),
-            LEFT + pw
-        );
-        let _ = writeln!(
-            s,
-            r##"<text x="{:.1}" y="{:.1}" text-anchor="end" fill="#555">target {}</text>"##,
-            LEFT + pw - 6.0,
-            y(h) - 6.0,
-            trim(h)
-        );
+        let grey = RGBColor(0x55, 0x55, 0x55);
+        let line = [(0.0, h), (x_max, h)];
+        chart
+            .draw_series(DashedLineSeries::new(line, 8, 5, grey.stroke_width(1)))?
+            .label(format!("target {}", trim(h)))
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], grey));
     }
-    // Bands, then mean lines on top.
-    for (k, curve) in curves.iter().enumerate() {
-        let colour = COLOURS[k % COLOURS.len()];
-        let upper = curve.iter().map(|p| format!("{:.1},{:.1}", x(p.0 as f64), y(p.3)));
-        let lower = curve.iter().rev().map(|p| format!("{:.1},{:.1}", x(p.0 as f64), y(p.2)));
-        let band: Vec<String> = upper.chain(lower).collect();
-        let _ = writeln!(
-            s,
-            r#"<polygon points="{}" fill="{colour}" fill-opacity="0.18" stroke="none"/>"#,
-            band.join(" ")
-        );
-    }
-    for (k, curve) in curves.iter().enumerate() {
-        let colour = COLOURS[k % COLOURS.len()];
-        let line: Vec<String> =
-            curve.iter().map(|p| format!("{:.1},{:.1}", x(p.0 as f64), y(p.1))).collect();
-        let _ = writeln!(
-            s,
-            r#"<polyline points="{}" fill="none" stroke="{colour}" stroke-width="2"/>"#,
-            line.join(" ")
-        );
-    }
-    // Legend in the lower right, where rising learning curves leave room, on a white box so
-    // that curves passing underneath do not hide it.
-    let (lx, bottom) = (LEFT + pw - 400.0, TOP + ph - 16.0);
-    let top = bottom - 20.0 * (groups.len() - 1) as f64;
-    let _ = writeln!(
-        s,
-        r##"<rect x="{}" y="{:.1}" width="390" height="{:.1}" fill="white" fill-opacity="0.85" stroke="#ccc"/>"##,
-        lx - 8.0,
-        top - 13.0,
-        bottom - top + 24.0
-    );
-    for (k, group) in groups.iter().enumerate() {
-        let colour = COLOURS[k % COLOURS.len()];
-        let ly = top + 20.0 * k as f64;
-        let _ = writeln!(
-            s,
-            r#"<line x1="{lx}" y1="{ly:.1}" x2="{}" y2="{ly:.1}" stroke="{colour}" stroke-width="3"/>"#,
-            lx + 24.0
-        );
-        let label = format!("{} (mean and min–max of {} seeds)", group.label, group.runs.len());
-        let _ =
-            writeln!(s, r#"<text x="{}" y="{:.1}">{}</text>"#, lx + 30.0, ly + 4.0, escape(&label));
-    }
-    s.push_str("</svg>\n");
-    s
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::LowerRight)
+        .label_font((FONT, 13))
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(0xcc, 0xcc, 0xcc))
+        .draw()?;
+    root.present()
 }
 
 #[cfg(test)]
@@ -196,14 +160,10 @@ mod tests {
     use super::*;
 
     #[test]
-    fn ticks_are_round_and_cover_the_range() {
-        assert_eq!(ticks(0.0, 200_000.0), vec![0.0, 50_000.0, 100_000.0, 150_000.0, 200_000.0]);
-        let t = ticks(-1300.0, -100.0);
-        assert!(
-            t.first().unwrap() >= &-1300.0 && t.last().unwrap() <= &-100.0 && t.len() >= 4,
-            "{t:?}"
-        );
+    fn step_labels_are_short() {
         assert_eq!(steps_label(1_500_000.0), "1.5M");
         assert_eq!(steps_label(50_000.0), "50k");
+        assert_eq!(steps_label(0.0), "0");
+        assert_eq!(trim(-150.0), "-150");
     }
 }

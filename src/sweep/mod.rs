@@ -17,6 +17,7 @@ use clap::{Args, ValueEnum};
 
 use cinder::config::Config;
 use pool::{Job, PoolOptions, Start};
+pub use spec::flatten_table;
 use spec::{Grid, SweepSpec, parse_seeds};
 pub use state::{LOG_FILE, RunState};
 

@@ -277,21 +277,36 @@ pub fn point_name(overrides: &[String]) -> String {
 
 /// A config as `section.key → value` (TOML syntax), to name the key where two differ.
 pub fn flatten(config: &Config) -> BTreeMap<String, String> {
+    match toml::Value::try_from(config) {
+        Ok(toml::Value::Table(root)) => flatten_table(root),
+        _ => BTreeMap::new(),
+    }
+}
+
+/// A parsed config file as `section.key → value` (TOML syntax).
+pub fn flatten_table(root: toml::Table) -> BTreeMap<String, String> {
     let mut out = BTreeMap::new();
-    let Ok(toml::Value::Table(root)) = toml::Value::try_from(config) else { return out };
     for (section, value) in root {
         match value {
             toml::Value::Table(table) => {
                 for (key, v) in table {
-                    out.insert(format!("{section}.{key}"), v.to_string());
+                    out.insert(format!("{section}.{key}"), bare(v));
                 }
             }
             other => {
-                out.insert(section, other.to_string());
+                out.insert(section, bare(other));
             }
         }
     }
     out
+}
+
+/// A value as TOML, but a string without its quotes.
+fn bare(value: toml::Value) -> String {
+    match value {
+        toml::Value::String(s) => s,
+        other => other.to_string(),
+    }
 }
 
 #[cfg(test)]
