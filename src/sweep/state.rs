@@ -68,16 +68,19 @@ impl RunState {
         }
     }
 
-    /// Env steps reached, from the run's last evaluation log line (0 if none).
+    /// Env steps reached: the later of the run's last evaluation log line and its `last/`
+    /// checkpoint (0 if neither).
     pub fn steps_in(dir: &Path) -> u64 {
         let log = std::fs::read_to_string(dir.join(LOG_FILE)).unwrap_or_default();
-        log.lines()
-            .rev()
-            .find_map(|l| {
-                let rest = &l[l.find("eval at ")? + "eval at ".len()..];
-                rest.split_once(" steps").and_then(|(n, _)| n.parse().ok())
-            })
-            .unwrap_or(0)
+        let logged = log.lines().rev().find_map(|l| {
+            let rest = &l[l.find("eval at ")? + "eval at ".len()..];
+            rest.split_once(" steps").and_then(|(n, _)| n.parse().ok())
+        });
+        let saved = std::fs::read_to_string(dir.join("last/meta.json"))
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+            .and_then(|meta| meta["env_steps"].as_u64());
+        logged.unwrap_or(0).max(saved.unwrap_or(0))
     }
 }
 
