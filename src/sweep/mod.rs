@@ -99,7 +99,7 @@ pub fn run(args: SweepArgs) -> Result<(), String> {
                 runs.len() - 1
             )
         })?;
-        let job = plan(dir, std::slice::from_ref(run), args.retry_failed);
+        let job = plan(dir, std::slice::from_ref(run), args.retry_failed, true);
         return run_jobs(&spec, dir, job, 1, &args);
     }
     let spec = spec_from_args(&args)?;
@@ -111,7 +111,7 @@ pub fn run(args: SweepArgs) -> Result<(), String> {
     }
     let cores = std::thread::available_parallelism().map_or(1, usize::from);
     let jobs = args.jobs.map_or((cores / threads).max(1), |j| j as usize);
-    let todo = plan(&out, &spec.runs(), args.retry_failed);
+    let todo = plan(&out, &spec.runs(), args.retry_failed, false);
     run_jobs(&spec, &out, todo, jobs, &args)
 }
 
@@ -189,12 +189,17 @@ fn read_sweep(dir: &Path) -> Result<SweepSpec, String> {
 }
 
 /// What to do for each of `runs`: skip the done and running ones, resume the interrupted,
-/// start the rest; a failed run is started over only if `retry_failed`.
-fn plan(out: &Path, runs: &[spec::RunSpec], retry_failed: bool) -> Vec<Job> {
+/// start the rest; a failed run is started over only if `retry_failed`. A Slurm task (`owner`)
+/// takes over a run last seen running on another host: Slurm runs one task i at a time, so
+/// that process is gone (a node failed, or the job was killed without time to record it).
+fn plan(out: &Path, runs: &[spec::RunSpec], retry_failed: bool, owner: bool) -> Vec<Job> {
     let mut jobs = Vec::new();
     for run in runs {
         let dir = run.dir(out);
+        let resumable = dir.join("last/resume.json").is_file();
         let start = match RunState::of(&dir) {
+            RunState::Running { elsewhere: true, .. } if owner && resumable => Start::Resume,
+            RunState::Running { elsewhere: true, .. } if owner => Start::Fresh,
             RunState::Done | RunState::Running { .. } => continue,
             RunState::Interrupted { resumable: true } => Start::Resume,
             RunState::Failed { error } if !retry_failed => {

@@ -164,7 +164,9 @@ impl SweepSpec {
         for grid in &self.grid {
             points = points
                 .iter()
-                .flat_map(|p| grid.values.iter().map(move |v| [&p[..], &[v.clone()]].concat()))
+                .flat_map(|p| {
+                    grid.values.iter().map(move |v| [&p[..], std::slice::from_ref(v)].concat())
+                })
                 .collect();
         }
         points

@@ -18,10 +18,12 @@ const EXITED: &str = "[sweep] exited with status ";
 pub enum RunState {
     /// Not started.
     Pending,
-    /// A process is training it now.
+    /// A process is training it now (or, on another host, was last seen to).
     Running {
         /// The process id and host.
         by: String,
+        /// Whether that host is another one, where the process cannot be checked.
+        elsewhere: bool,
     },
     /// Stopped before its end; `resumable` if `last/` can continue it.
     Interrupted {
@@ -55,8 +57,9 @@ impl RunState {
         };
         let last = log.lines().rev().find(|l| l.starts_with("[sweep] "));
         if let Some(by) = last.and_then(|l| l.strip_prefix(STARTED)) {
-            return if process_alive(by) {
-                RunState::Running { by: by.to_string() }
+            let elsewhere = by.split(" on ").nth(1).is_some_and(|h| h.trim() != host());
+            return if elsewhere || process_alive(by) {
+                RunState::Running { by: by.to_string(), elsewhere }
             } else {
                 RunState::Interrupted { resumable }
             };
@@ -88,7 +91,7 @@ impl fmt::Display for RunState {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             RunState::Pending => write!(f, "pending"),
-            RunState::Running { by } => write!(f, "running (pid {by})"),
+            RunState::Running { by, .. } => write!(f, "running (pid {by})"),
             RunState::Interrupted { resumable: true } => write!(f, "interrupted (resumable)"),
             RunState::Interrupted { resumable: false } => {
                 write!(f, "interrupted before its first checkpoint (starts over)")
@@ -113,12 +116,10 @@ fn host() -> String {
         .map_or_else(|_| "localhost".into(), |h| h.trim().to_string())
 }
 
-/// Whether `pid on host` (as a start line records it) still runs; a process on another host
-/// is taken to run.
+/// Whether the process of `pid on host` (as a start line records it, host this one) runs.
 fn process_alive(by: &str) -> bool {
-    let mut words = by.split(" on ");
-    let (Some(pid), Some(on)) = (words.next(), words.next()) else { return false };
-    on.trim() != host() || Path::new("/proc").join(pid.trim()).exists()
+    let pid = by.split(" on ").next().unwrap_or("").trim();
+    !pid.is_empty() && Path::new("/proc").join(pid).exists()
 }
 
 /// Appends the start line of the child `pid` to the log.

@@ -140,7 +140,7 @@ impl<'a> Run<'a> {
                 break;
             }
             let (stats, episodes) = self.collect_and_learn()?;
-            if self.state.updates % self.config.train.log_every as u64 == 0 {
+            if self.state.updates.is_multiple_of(self.config.train.log_every as u64) {
                 self.log_update(&stats, &episodes)?;
             }
             progress.set(self.state.env_steps);
