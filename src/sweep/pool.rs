@@ -82,6 +82,8 @@ pub fn run_pool(
         let stopping = signals.load(Ordering::Relaxed) > 0;
         while !stopping && active.len() < options.jobs.max(1) {
             let Some(job) = queue.next() else { break };
+            let verb = if job.start == Start::Resume { "resumed" } else { "started" };
+            display.line(&format!("{}: {verb}", job.run.name()));
             active.push(spawn(&exe, spec, job, options.stop_after_steps)?);
         }
         if active.is_empty() {
@@ -90,7 +92,7 @@ pub fn run_pool(
         let wanted = signals.load(Ordering::Relaxed);
         if forwarded < wanted {
             active.iter().for_each(interrupt);
-            (forwarded, outcome.interrupted) = (wanted, true);
+            forwarded = wanted;
         }
         std::thread::sleep(Duration::from_millis(100));
         let mut still = Vec::with_capacity(active.len());
@@ -108,6 +110,8 @@ pub fn run_pool(
         display.tick(active.iter().map(|a| &a.job), done);
     }
     display.finish();
+    // A signal between two runs stops the sweep as well, with no child to forward it to.
+    outcome.interrupted = signals.load(Ordering::Relaxed) > 0;
     Ok(outcome)
 }
 
