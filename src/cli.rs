@@ -9,9 +9,8 @@ use clap::{Args, Parser, Subcommand};
 
 use crate::plot::learning_curves;
 use crate::report::{RunGroup, Skipped, common_target, find_runs, group_runs};
-use cinder::checkpoint::Checkpoint;
 use cinder::config::Config;
-use cinder::eval::evaluate;
+use cinder::policy::Policy;
 use cinder::train::{TrainError, TrainOptions, build_venv, eval_seed, train};
 
 /// On-policy deep RL (A2C, PPO) in Rust: train, evaluate and benchmark agents.
@@ -39,6 +38,30 @@ enum Command {
     Plot(PlotArgs),
     /// Train many runs (grid points × seeds) at once, locally or as a Slurm job array.
     Sweep(crate::sweep::SweepArgs),
+    /// Write a checkpoint's deterministic policy as an ONNX model.
+    Export(ExportArgs),
+    /// The config reference: every key with its default, allowed values and meaning.
+    Config(ConfigArgs),
+}
+
+#[derive(Debug, Args)]
+struct ConfigArgs {
+    /// Print the reference as a complete, commented TOML config (the defaults).
+    #[arg(long, required = true)]
+    defaults: bool,
+    /// As the Markdown page docs/config.md.
+    #[arg(long)]
+    markdown: bool,
+}
+
+#[derive(Debug, Args)]
+struct ExportArgs {
+    /// A checkpoint folder: RUN/last, RUN/best or RUN/checkpoints/step_N.
+    #[arg(long, value_name = "PATH")]
+    checkpoint: PathBuf,
+    /// The ONNX file to write.
+    #[arg(short = 'o', long = "output", value_name = "FILE")]
+    output: PathBuf,
 }
 
 #[derive(Debug, Args)]
@@ -174,6 +197,16 @@ pub fn run(cli: Cli) -> Result<(), String> {
         (Some(Command::Bench(args)), _) => run_bench(args),
         (Some(Command::Plot(args)), _) => run_plot(args),
         (Some(Command::Sweep(args)), _) => crate::sweep::run(args),
+        (Some(Command::Export(args)), _) => run_export(args),
+        (Some(Command::Config(args)), _) => {
+            let reference = if args.markdown {
+                cinder::config::reference_markdown()
+            } else {
+                cinder::config::reference_toml()
+            };
+            print!("{reference}");
+            Ok(())
+        }
         (None, None) => Err("nothing to do: give --config FILE, or see `cinder --help`".into()),
     }
 }
@@ -202,15 +235,6 @@ fn run_train(args: TrainArgs) -> Result<(), String> {
         (None, None) => return Err("give --config FILE, or --resume RUN to continue a run".into()),
     };
     let resume = args.resume.is_some();
-    tracing::info!(
-        "{} {} on {} for {} env steps, seed {}, in {}",
-        if resume { "resuming" } else { "training" },
-        config.agent.algo(),
-        config.env.id,
-        config.train.total_steps,
-        config.train.seed,
-        run_dir.display()
-    );
     let interrupted = stop_on_signals()?;
     let options = TrainOptions {
         run_dir: run_dir.clone(),
@@ -225,7 +249,8 @@ fn run_train(args: TrainArgs) -> Result<(), String> {
             let (run, checkpoint) = (run_dir.display(), checkpoint.display());
             println!(
                 "{run}: stopped at {env_steps} env steps, {checkpoint} written; \
-                 continue with `cinder train --resume {run}`"
+                 continue with `{} train --resume {run}`",
+                invocation()
             );
             if interrupted.load(Ordering::Relaxed) {
                 // Everything is written and flushed; the status tells scripts it was interrupted.
@@ -239,14 +264,29 @@ fn run_train(args: TrainArgs) -> Result<(), String> {
         .best_eval
         .map_or("none".into(), |b| format!("{:.1} at {} steps", b.return_mean, b.env_steps));
     let last = summary.final_eval.map_or("none".into(), |b| format!("{:.1}", b.return_mean));
+    let run = run_dir.display();
     println!(
-        "{}: {} env steps in {:.1} s ({:.0} steps/s without eval); final eval {last}, best {best}",
-        run_dir.display(),
-        summary.env_steps,
-        summary.wall_s,
-        summary.train_sps
+        "{run}: {} env steps in {:.1} s ({:.0} steps/s without eval); final eval {last}, best {best}",
+        summary.env_steps, summary.wall_s, summary.train_sps
+    );
+    let bin = invocation();
+    println!(
+        "next: `{bin} eval --checkpoint {run}/best`, \
+         `{bin} plot --group {}={run} --out {run}/curve.svg`",
+        summary.algo
     );
     Ok(())
+}
+
+/// How to run this binary again, as the user did: `cargo run --release --` when `cargo run`
+/// started it (its parent process is cargo), else the command it was started as.
+fn invocation() -> String {
+    let parent =
+        std::fs::read_to_string(format!("/proc/{}/comm", std::os::unix::process::parent_id()));
+    if parent.is_ok_and(|comm| comm.trim() == "cargo") {
+        return "cargo run --release --".into();
+    }
+    std::env::args().next().unwrap_or_else(|| "cinder".into())
 }
 
 /// The config of the run in `dir`, with `total_steps` changed if given.
@@ -299,15 +339,15 @@ fn check_fresh_run_dir(dir: &Path) -> Result<(), String> {
 }
 
 fn run_eval(args: EvalArgs) -> Result<(), String> {
-    let ckpt = Checkpoint::open(&args.checkpoint).map_err(|e| e.to_string())?;
-    let config = ckpt.config.clone();
+    let mut policy = Policy::load(&args.checkpoint).map_err(|e| e.to_string())?;
+    let ckpt = policy.checkpoint().clone();
+    let config = &ckpt.config;
     let episodes = args.episodes.unwrap_or(config.eval.episodes);
     if episodes == 0 {
         return Err("--episodes must be at least 1".into());
     }
-    let mut venv = build_venv(&config, episodes).map_err(|e| e.to_string())?;
+    let mut venv = build_venv(config, episodes).map_err(|e| e.to_string())?;
     let spec = venv.spec().clone();
-    let mut agent = ckpt.load_agent(&spec).map_err(|e| e.to_string())?;
     let seed = match (args.seed, args.episodes_of_run_seed) {
         (Some(seed), _) => seed,
         (None, Some(run_seed)) => {
@@ -315,10 +355,9 @@ fn run_eval(args: EvalArgs) -> Result<(), String> {
             other.train.seed = run_seed;
             eval_seed(&other)
         }
-        (None, None) => eval_seed(&config),
+        (None, None) => eval_seed(config),
     };
-    let result = evaluate(agent.as_mut(), &mut venv, ckpt.normalizers.obs.as_ref(), seed)
-        .map_err(|e| e.to_string())?;
+    let result = policy.evaluate(&mut venv, seed).map_err(|e| e.to_string())?;
     if args.json {
         let json = serde_json::json!({
             "checkpoint": args.checkpoint.display().to_string(),
@@ -393,6 +432,30 @@ fn run_plot(args: PlotArgs) -> Result<(), String> {
     let target = args.target.or_else(|| common_target(&groups));
     learning_curves(&args.out, &args.title, &groups, target)?;
     println!("wrote {}", args.out.display());
+    Ok(())
+}
+
+fn run_export(args: ExportArgs) -> Result<(), String> {
+    if args.output.extension().is_none_or(|e| e != "onnx") {
+        return Err(format!("{}: the output must be an .onnx file", args.output.display()));
+    }
+    let policy = Policy::load(&args.checkpoint).map_err(|e| e.to_string())?;
+    let ckpt = policy.checkpoint();
+    let out = cinder::export::export_onnx(ckpt, policy.spec(), &args.output)
+        .map_err(|e| e.to_string())?;
+    println!(
+        "{}: {} policy for {} ({} env steps), opset {}: input obs float64 [batch, {}] (raw{}), \
+         output action float32 [batch, {}] (mean, unclipped); {} bytes",
+        args.output.display(),
+        ckpt.meta.algo,
+        ckpt.meta.env_id,
+        ckpt.meta.env_steps,
+        cinder::export::OPSET,
+        out.obs_dim,
+        if out.normalizes_obs { "; normalisation in the graph" } else { "" },
+        out.act_dim,
+        out.bytes
+    );
     Ok(())
 }
 

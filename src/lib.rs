@@ -8,9 +8,10 @@
 //! The few types most programs need are in the [`prelude`]:
 //! - [`Env`], [`EnvSpec`], [`Step`]: an environment of your own; [`VecEnv`] steps copies of it.
 //! - [`Config`]: a run's settings (the TOML files of `configs/` parse into it).
-//! - [`train`] trains the built-in env and agent a config names; [`train_with`] any
+//! - [`train()`] trains the built-in env and agent a config names; [`train_with`] any
 //!   [`Agent`] (such as [`PPOAgent`], [`A2CAgent`], or one of your own) on any env copies.
-//! - [`Checkpoint`] reads what a run saved; [`evaluate`] plays the deterministic policy.
+//! - [`Policy`] loads a checkpoint and acts on raw observations; [`evaluate`] plays the
+//!   deterministic policy on env copies; [`Checkpoint`] reads what a run saved.
 //!
 //! PPO on an environment of your own, through the public API only:
 //!
@@ -62,6 +63,10 @@
 //! let run_dir = std::env::temp_dir().join(format!("cinder-doc-{}", std::process::id()));
 //! let summary = train_with(&config, &TrainOptions::new(&run_dir), agent.as_mut(), venv, eval_venv)?;
 //! assert_eq!(summary.env_steps, 512);
+//!
+//! // Deploy: the best checkpoint with its normalisers, acting on raw observations.
+//! let mut policy = Policy::load_for(&run_dir.join("best"), copies(1).spec())?;
+//! assert_eq!(policy.act(&[0.5], true)?.len(), 1);
 //! # std::fs::remove_dir_all(&run_dir)?;
 //! # Ok(())
 //! # }
@@ -75,10 +80,12 @@ pub mod collector;
 pub mod config;
 pub mod envs;
 pub mod eval;
+pub mod export;
 pub mod gae;
 pub mod logger;
 pub mod nn;
 pub mod normalize;
+pub mod policy;
 pub mod seeding;
 pub mod train;
 
@@ -92,6 +99,7 @@ pub use checkpoint::{Checkpoint, CheckpointError};
 pub use config::{Config, ConfigError};
 pub use envs::{Env, EnvError, EnvSpec, Step, VecEnv};
 pub use eval::{EvalResult, evaluate};
+pub use policy::Policy;
 pub use train::{Summary, TrainError, TrainOptions, train, train_with};
 
 /// Everything a typical program uses, in one import: `use cinder::prelude::*;`.
@@ -105,5 +113,6 @@ pub mod prelude {
     pub use crate::config::Config;
     pub use crate::envs::{Env, EnvError, EnvSpec, Step, VecEnv};
     pub use crate::eval::{EvalResult, evaluate};
+    pub use crate::policy::Policy;
     pub use crate::train::{Summary, TrainError, TrainOptions, train, train_with};
 }

@@ -82,6 +82,32 @@ fn bad_input_fails_in_one_line_and_leaves_no_run_dir() {
 }
 
 #[test]
+fn argument_errors_keep_clap_detail_on_one_line() {
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &["plot"],
+            "cinder: the following required arguments were not provided: --group \
+             <LABEL=FOLDER>, --out <FILE> (see `cinder plot --help`)",
+        ),
+        (
+            &["train", "--confg", "x.toml"],
+            "cinder: unexpected argument '--confg' found; a similar argument exists: \
+             '--config' (see `cinder train --help`)",
+        ),
+        (
+            &["trian"],
+            "cinder: unrecognized subcommand 'trian'; a similar subcommand exists: 'train' \
+             (see `cinder --help`)",
+        ),
+    ];
+    for (args, want) in cases {
+        let out = cinder(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert_eq!(String::from_utf8_lossy(&out.stderr), format!("{want}\n"), "{args:?}");
+    }
+}
+
+#[test]
 fn a_run_writes_logs_checkpoints_and_eval_reproduces_them() {
     let dir = short_run("run", "3");
     for f in [
@@ -209,4 +235,23 @@ fn a_checkpoint_that_does_not_fit_is_refused() {
         "{stderr}"
     );
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn the_config_reference_is_the_committed_page_and_loads_as_the_defaults() {
+    let out = cinder(&["config", "--defaults", "--markdown"]);
+    assert!(out.status.success());
+    let page =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/config.md")).unwrap();
+    assert!(
+        String::from_utf8_lossy(&out.stdout) == page,
+        "docs/config.md is out of date: run `cargo run --release -- config --defaults --markdown > docs/config.md`"
+    );
+    let toml = cinder(&["config", "--defaults"]).stdout;
+    let parsed =
+        cinder::config::Config::from_toml_str(&String::from_utf8(toml).unwrap(), "ref", &[]);
+    assert_eq!(parsed.unwrap(), cinder::config::Config::default());
+    for key in ["target_kl", "clip_range_vf", "squash_mean", "n_step_returns", "log_every"] {
+        assert!(page.contains(&format!("{key} =")), "{key} missing from the reference");
+    }
 }

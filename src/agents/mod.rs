@@ -9,7 +9,7 @@ mod a2c;
 mod core;
 mod ppo;
 
-pub use self::core::{AgentCore, OptimizerKind, OptimizerSettings, training_device};
+pub use self::core::{AgentCore, OptimizerKind, OptimizerSettings, load_networks, training_device};
 pub use a2c::{A2CAgent, A2CConfig};
 pub use ppo::{PPOAgent, PPOConfig, PpoLoss, ppo_loss};
 
@@ -132,7 +132,7 @@ pub trait AlgoConfig {
 
 /// `[agent]`: `algo` picks the algorithm; the other keys are that algorithm's. This enum is
 /// the registry of built-in algorithms.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "algo", rename_all = "lowercase")]
 pub enum AgentConfig {
     /// Advantage actor-critic (TD-error advantage, one gradient step per batch).

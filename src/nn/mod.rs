@@ -13,14 +13,14 @@ mod mlp;
 pub use actor_critic::{Actor, ActorCritic, Critic};
 pub use gaussian::DiagGaussian;
 pub use init::{Init, orthogonal};
-pub use mlp::{Activation, Mlp, MlpConfig};
+pub use mlp::{Activation, DenseLayer, Mlp, MlpConfig};
 
 use serde::{Deserialize, Serialize};
 
 use crate::checks::Checks;
 
 /// `[nn]`: the actor and critic networks (separate, no shared trunk).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct NetConfig {
     /// Hidden layer widths of the actor's mean network.
