@@ -1,12 +1,12 @@
 //! The `cinder` binary: the command line ([`cli`]) over the library, with the parts only the
-//! command line uses: benchmarks, reports, plots and
-//! rendered episodes.
+//! command line uses: benchmarks, reports, plots, sweeps and rendered episodes.
 
 mod bench;
 mod cli;
 mod plot;
 mod render;
 mod report;
+mod sweep;
 
 use std::io::IsTerminal;
 use std::process::ExitCode;
