@@ -1,9 +1,18 @@
 #!/usr/bin/env bash
 # The project's test command: installs MuJoCo, and what `cinder render`'s tests need (Mesa's
-# software EGL, ffmpeg), if needed, then runs every test in release mode (one build profile for
-# everything; the learning code is too slow unoptimised).
+# software EGL, ffmpeg), if needed; runs every test in release mode (one build profile for
+# everything; the learning code is too slow unoptimised); then the two tests that are scripts:
+# a crate outside the repository built on cinder with and without MuJoCo
+# (scripts/downstream_test.sh), and a sweep run as a job array on a real one-node Slurm that
+# the script starts and stops (scripts/slurm_sweep_test.sh; it needs root, as the daemons do).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup_mujoco.sh
 bash scripts/setup_render.sh
 cargo test --release "$@"
+bash scripts/downstream_test.sh
+if [ "$(id -u)" = 0 ]; then
+    bash scripts/slurm_sweep_test.sh
+else
+    echo "test.sh: the Slurm sweep test needs root (it starts munged, slurmctld, slurmd); skipped" >&2
+fi
