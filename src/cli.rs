@@ -9,8 +9,8 @@ use clap::{Args, Parser, Subcommand};
 
 use crate::plot::learning_curves;
 use crate::report::{RunGroup, Skipped, common_target, find_runs, group_runs};
-use cinder::config::Config;
 use cinder::checkpoint::Checkpoint;
+use cinder::config::Config;
 use cinder::eval::EvalResult;
 use cinder::policy::Policy;
 use cinder::train::{TrainError, TrainOptions, build_venv, eval_seed, train};

@@ -9,8 +9,7 @@ use std::path::{Path, PathBuf};
 const MAX_FN_LINES: usize = 80;
 
 /// Files of the binary (declared by `src/main.rs`, not by the library).
-const BINARY: [&str; 7] =
-    ["main.rs", "cli.rs", "bench", "report.rs", "plot.rs", "render", "sweep"];
+const BINARY: [&str; 7] = ["main.rs", "cli.rs", "bench", "report.rs", "plot.rs", "render", "sweep"];
 
 fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
     for entry in std::fs::read_dir(dir).unwrap() {
