@@ -11,16 +11,13 @@
 //! the advantage is the n-step return to the rollout's end minus V(s_t) (GAE with λ = 1),
 //! as in the A2C paper and Stable-Baselines3.
 
-use serde::{Deserialize, Serialize};
-
-use std::path::Path;
-
 use burn::tensor::Tensor;
+use serde::{Deserialize, Serialize};
 
 use super::core::{check_common, loss_stats, scheduled_lr, standardize};
 use super::{
-    Agent, AgentCore, AgentError, AgentSeeds, AlgoConfig, OptimizerKind, OptimizerSettings,
-    PolicyStep, UpdateStats,
+    Agent, AgentCore, AgentError, AgentSeeds, AlgoConfig, CoreAlgorithm, OptimizerKind,
+    OptimizerSettings, UpdateStats,
 };
 use crate::buffer::Rollout;
 use crate::checks::Checks;
@@ -144,9 +141,15 @@ pub fn a2c_loss(
     (actor_loss, critic_loss, loss)
 }
 
-impl Agent for A2CAgent {
-    fn name(&self) -> &str {
-        "a2c"
+impl CoreAlgorithm for A2CAgent {
+    const NAME: &'static str = "a2c";
+
+    fn core(&self) -> &AgentCore {
+        &self.core
+    }
+
+    fn core_mut(&mut self) -> &mut AgentCore {
+        &mut self.core
     }
 
     fn n_steps(&self) -> usize {
@@ -155,22 +158,6 @@ impl Agent for A2CAgent {
 
     fn gamma(&self) -> f64 {
         self.config.gamma
-    }
-
-    fn act(&mut self, obs: &[f32], deterministic: bool) -> PolicyStep {
-        self.core.act(obs, deterministic)
-    }
-
-    fn values(&mut self, obs: &[f32]) -> Vec<f32> {
-        self.core.values(obs)
-    }
-
-    fn save(&self, dir: &Path) -> Result<(), AgentError> {
-        self.core.save(dir)
-    }
-
-    fn load(&mut self, dir: &Path) -> Result<(), AgentError> {
-        self.core.load(dir)
     }
 
     fn learn(&mut self, rollout: &Rollout, progress: f64) -> Result<UpdateStats, AgentError> {

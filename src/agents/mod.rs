@@ -2,8 +2,9 @@
 //! ([`AgentConfig`]). `A2CAgent` and `PPOAgent` share [`AgentCore`] (networks, optimiser,
 //! sampling, saving) and differ only in how they learn from a rollout.
 //!
-//! Adding an algorithm: one file with its config (implementing [`AlgoConfig`]) and its agent,
-//! and one variant in [`AgentConfig`] with its arm in [`AgentConfig::algo_config`].
+//! Adding an algorithm: one file with its config (implementing [`AlgoConfig`]) and its agent
+//! (implementing [`CoreAlgorithm`] to reuse the shared networks, or [`Agent`] directly), and one
+//! variant in [`AgentConfig`] with its arm in [`AgentConfig::algo_config`].
 
 mod a2c;
 mod core;
@@ -92,6 +93,68 @@ pub trait Agent {
     fn save(&self, dir: &Path) -> Result<(), AgentError>;
     /// Restores what [`Agent::save`] wrote.
     fn load(&mut self, dir: &Path) -> Result<(), AgentError>;
+}
+
+/// An algorithm on [`AgentCore`]'s networks: what it adds is its name, rollout shape, update and
+/// any state of its own to save; acting, valuing and saving the core come with it, as an
+/// [`Agent`]. `A2CAgent` and `PPOAgent` are such algorithms, and a user's may be too.
+pub trait CoreAlgorithm {
+    /// The algorithm's name, recorded in checkpoints.
+    const NAME: &'static str;
+    /// The shared networks, optimiser and sampling RNG.
+    fn core(&self) -> &AgentCore;
+    /// Mutable access to them.
+    fn core_mut(&mut self) -> &mut AgentCore;
+    /// Steps per env copy between two updates.
+    fn n_steps(&self) -> usize;
+    /// Discount γ.
+    fn gamma(&self) -> f64;
+    /// Updates from one rollout, as [`Agent::learn`].
+    fn learn(&mut self, rollout: &Rollout, progress: f64) -> Result<UpdateStats, AgentError>;
+    /// Writes the algorithm's own state beyond the core's (e.g. a shuffling RNG) into `dir`.
+    fn save_own(&self, _dir: &Path) -> Result<(), AgentError> {
+        Ok(())
+    }
+    /// Restores what [`CoreAlgorithm::save_own`] wrote.
+    fn load_own(&mut self, _dir: &Path) -> Result<(), AgentError> {
+        Ok(())
+    }
+}
+
+impl<T: CoreAlgorithm> Agent for T {
+    fn name(&self) -> &str {
+        T::NAME
+    }
+
+    fn n_steps(&self) -> usize {
+        CoreAlgorithm::n_steps(self)
+    }
+
+    fn gamma(&self) -> f64 {
+        CoreAlgorithm::gamma(self)
+    }
+
+    fn act(&mut self, obs: &[f32], deterministic: bool) -> PolicyStep {
+        self.core_mut().act(obs, deterministic)
+    }
+
+    fn values(&mut self, obs: &[f32]) -> Vec<f32> {
+        self.core().values(obs)
+    }
+
+    fn learn(&mut self, rollout: &Rollout, progress: f64) -> Result<UpdateStats, AgentError> {
+        CoreAlgorithm::learn(self, rollout, progress)
+    }
+
+    fn save(&self, dir: &Path) -> Result<(), AgentError> {
+        self.core().save(dir)?;
+        self.save_own(dir)
+    }
+
+    fn load(&mut self, dir: &Path) -> Result<(), AgentError> {
+        self.core_mut().load(dir)?;
+        self.load_own(dir)
+    }
 }
 
 /// The seeds an agent is built from, all derived from the run seed.

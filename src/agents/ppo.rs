@@ -18,8 +18,8 @@ use serde::{Deserialize, Serialize};
 
 use super::core::{check_common, load_json, loss_stats, save_json, scheduled_lr, standardize};
 use super::{
-    Agent, AgentCore, AgentError, AgentSeeds, AlgoConfig, OptimizerKind, OptimizerSettings,
-    PolicyStep, UpdateStats,
+    Agent, AgentCore, AgentError, AgentSeeds, AlgoConfig, CoreAlgorithm, OptimizerKind,
+    OptimizerSettings, UpdateStats,
 };
 use crate::buffer::Rollout;
 use crate::checks::Checks;
@@ -241,9 +241,15 @@ pub fn ppo_loss(
     PpoLoss { actor_loss, critic_loss, loss, approx_kl, clip_fraction }
 }
 
-impl Agent for PPOAgent {
-    fn name(&self) -> &str {
-        "ppo"
+impl CoreAlgorithm for PPOAgent {
+    const NAME: &'static str = "ppo";
+
+    fn core(&self) -> &AgentCore {
+        &self.core
+    }
+
+    fn core_mut(&mut self) -> &mut AgentCore {
+        &mut self.core
     }
 
     fn n_steps(&self) -> usize {
@@ -254,21 +260,11 @@ impl Agent for PPOAgent {
         self.config.gamma
     }
 
-    fn act(&mut self, obs: &[f32], deterministic: bool) -> PolicyStep {
-        self.core.act(obs, deterministic)
-    }
-
-    fn values(&mut self, obs: &[f32]) -> Vec<f32> {
-        self.core.values(obs)
-    }
-
-    fn save(&self, dir: &Path) -> Result<(), AgentError> {
-        self.core.save(dir)?;
+    fn save_own(&self, dir: &Path) -> Result<(), AgentError> {
         save_json(dir, "shuffle_rng.json", &self.shuffle_rng)
     }
 
-    fn load(&mut self, dir: &Path) -> Result<(), AgentError> {
-        self.core.load(dir)?;
+    fn load_own(&mut self, dir: &Path) -> Result<(), AgentError> {
         self.shuffle_rng = load_json(dir, "shuffle_rng.json")?;
         Ok(())
     }

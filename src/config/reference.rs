@@ -35,13 +35,15 @@ impl Section {
 pub fn reference_toml() -> String {
     let a2c = Config::default();
     // The optional keys set, so that their range checks run too.
-    let mut probe = Config::default();
-    probe.agent = AgentConfig::Ppo(PPOConfig {
-        clip_range_vf: Some(0.2),
-        target_kl: Some(0.01),
-        ..PPOConfig::default()
-    });
-    probe.train.target_return = Some(0.0);
+    let probe = Config {
+        agent: AgentConfig::Ppo(PPOConfig {
+            clip_range_vf: Some(0.2),
+            target_kl: Some(0.01),
+            ..PPOConfig::default()
+        }),
+        train: TrainConfig { target_return: Some(0.0), ..TrainConfig::default() },
+        ..Config::default()
+    };
     let mut ranges = a2c.allowed_ranges();
     ranges.extend(probe.allowed_ranges());
     let ids: Vec<&str> = REGISTRY.iter().map(|entry| entry.id).collect();
