@@ -113,17 +113,19 @@ struct ReportArgs {
 #[derive(Debug, Args)]
 struct PlotArgs {
     /// Folders of runs, grouped as `cinder report` groups them (one curve per group).
-    #[arg(value_name = "RUN", required_unless_present = "groups", conflicts_with = "groups")]
+    #[arg(value_name = "RUN", conflicts_with = "groups")]
     runs: Vec<PathBuf>,
     /// With RUN folders: group by this config key alone (as for `report`).
     #[arg(long, value_name = "KEY", requires = "runs")]
     group_by: Option<String>,
     /// A curve: `LABEL=FOLDER`, the folder holding one run directory per seed (repeatable).
-    #[arg(long = "group", value_name = "LABEL=FOLDER")]
+    #[arg(long = "group", value_name = "LABEL=FOLDER", required_unless_present = "runs")]
     groups: Vec<String>,
     /// Output file, `.svg` or `.png`.
-    #[arg(long, value_name = "FILE")]
-    out: PathBuf,
+    // Required in run_plot: as a conditional here, clap names it after --group when both are
+    // missing, the order `cinder plot` alone has always reported.
+    #[arg(long, value_name = "FILE", required_unless_present = "runs")]
+    out: Option<PathBuf>,
     /// Title above the plot.
     #[arg(long, default_value = "")]
     title: String,
@@ -429,9 +431,10 @@ fn run_plot(args: PlotArgs) -> Result<(), String> {
     if groups.is_empty() {
         return Err("no finished run to plot".into());
     }
+    let out = args.out.ok_or("give --out FILE (.svg or .png)")?;
     let target = args.target.or_else(|| common_target(&groups));
-    learning_curves(&args.out, &args.title, &groups, target)?;
-    println!("wrote {}", args.out.display());
+    learning_curves(&out, &args.title, &groups, target)?;
+    println!("wrote {}", out.display());
     Ok(())
 }
 
