@@ -258,8 +258,7 @@ fn report_groups_a_mixed_folder_and_names_what_it_skips() {
     assert!(stdout.contains("first step ≥ -150 (seeds)"), "{stdout}");
     let skipped = format!("skipped {}: interrupted (resumable)", dir.join("ppo-s1").display());
     assert_eq!(stderr.trim(), format!("cinder: {skipped}"), "{stderr}");
-    // By one key: all four-but-one runs in one group per algorithm... and one per value of a key
-    // that both algorithms share.
+    // By one key that both algorithms have: one group per value, whatever else differs.
     let out = cinder(&["report", dir.to_str().unwrap(), "--group-by", "agent.gamma"]);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(stdout.contains("| agent.gamma | seeds |"), "{stdout}");
