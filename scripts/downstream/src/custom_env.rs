@@ -9,7 +9,7 @@ use std::process::ExitCode;
 use cinder::agents::PPOConfig;
 use cinder::config::{AgentConfig, Config};
 use cinder::envs::{Env, EnvError, EnvSpec, Step, VecEnv, check_action, make_many};
-use cinder::train::{Summary, TrainError, TrainOptions, train_on};
+use cinder::train::{Summary, TrainError, TrainOptions, train_with};
 
 /// How far one step moves the point at full push.
 const STEP_SIZE: f64 = 0.2;
@@ -98,7 +98,9 @@ fn copies(n: usize) -> Result<VecEnv, EnvError> {
 
 /// The one call into cinder's training API.
 fn train(config: &Config, options: &TrainOptions) -> Result<Summary, TrainError> {
-    train_on(config, options, copies(4)?, copies(config.eval.episodes)?)
+    let (venv, eval_venv) = (copies(4)?, copies(config.eval.episodes)?);
+    let mut agent = config.agent.build(venv.spec(), &config.nn, config.train.seed);
+    train_with(config, options, agent.as_mut(), venv, eval_venv)
 }
 
 fn main() -> ExitCode {
