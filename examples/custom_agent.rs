@@ -10,7 +10,7 @@ use std::path::Path;
 use std::process::ExitCode;
 
 use burn::module::{Module, Param};
-use burn::nn::{Linear, LinearConfig};
+use burn::nn::Linear;
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::store::ModuleRecord;
 use burn::tensor::{Device, Tensor, TensorData};
@@ -98,10 +98,15 @@ impl LinearAgent {
 
     fn new(seed: u64) -> Self {
         let device = Device::flex().autodiff();
+        // Zero weights: a deterministic start (burn's own initialisers draw from its global RNG).
+        let zero = || Linear {
+            weight: Param::from_data(TensorData::new(vec![0.0f32], [1, 1]), &device),
+            bias: Some(Param::from_data(TensorData::new(vec![0.0f32], [1]), &device)),
+        };
         let nets = LinearNets {
-            mean: LinearConfig::new(1, 1).init(&device),
+            mean: zero(),
             log_std: Param::from_data(TensorData::new(vec![-0.5f32], [1]), &device),
-            value: LinearConfig::new(1, 1).init(&device),
+            value: zero(),
         };
         let optimizer = AdamConfig::new().init();
         LinearAgent { nets, optimizer, rng: ChaCha8Rng::seed_from_u64(seed), device }
