@@ -110,7 +110,7 @@ pub fn train(config: &Config, options: &TrainOptions) -> Result<Summary, TrainEr
     let venv = build_venv(config, config.env.n_envs)?;
     let eval_venv = build_venv(config, config.eval.episodes)?;
     let mut agent = config.agent.build(&spec, &config.nn, config.train.seed);
-    train_with(config, options, agent.as_mut(), venv, eval_venv)
+    run_checked(config, options, agent.as_mut(), venv, eval_venv)
 }
 
 /// Trains `agent` on given env copies: `venv` for training (its length is the number of envs
@@ -139,6 +139,17 @@ pub fn train_with(
         ))));
     }
     check_memory(agent.n_steps(), venv.len(), eval_venv.len(), venv.spec())?;
+    run_checked(config, options, agent, venv, eval_venv)
+}
+
+/// Starts or resumes the run, once the config, envs and sizes have been checked.
+fn run_checked(
+    config: &Config,
+    options: &TrainOptions,
+    agent: &mut dyn Agent,
+    venv: VecEnv,
+    eval_venv: VecEnv,
+) -> Result<Summary, TrainError> {
     let run = if options.resume {
         Run::resume(config, options, agent, venv, eval_venv)?
     } else {
