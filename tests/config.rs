@@ -70,7 +70,10 @@ fn out_of_range_values_name_key_value_and_range() {
             "agent.minibatch_size=1000",
             "agent.minibatch_size = 1000 is not allowed (allowed: a divisor >= 2 of n_steps * n_envs = 256)",
         ),
-        ("agent.clip_range=1.5", "agent.clip_range = 1.5 is not allowed (allowed: (0, 1))"),
+        (
+            "agent.clip_range=1.5",
+            "agent.clip_range = 1.5 is not allowed (allowed: (0, 1), or inf for no clipping)",
+        ),
         ("eval.episodes=0", "eval.episodes = 0 is not allowed (allowed: >= 1)"),
     ] {
         let e = err(BASE, &[set]);

@@ -47,7 +47,7 @@ pub struct PPOConfig {
     pub anneal_lr: bool,
     /// Adam ε (1e-5, as OpenAI Baselines and CleanRL).
     pub adam_eps: f64,
-    /// Clip range ε of the probability ratio.
+    /// Clip range ε of the probability ratio (`inf`: no clipping, the plain surrogate ρ·Â).
     pub clip_range: f64,
     /// Clip the value prediction to V_old ± this (none if absent).
     pub clip_range_vf: Option<f64>,
@@ -134,10 +134,10 @@ impl AlgoConfig for PPOConfig {
         }
         checks.check(self.adam_eps > 0.0, "adam_eps", self.adam_eps, "> 0");
         checks.check(
-            self.clip_range > 0.0 && self.clip_range < 1.0,
+            (self.clip_range > 0.0 && self.clip_range < 1.0) || self.clip_range == f64::INFINITY,
             "clip_range",
             self.clip_range,
-            "(0, 1)",
+            "(0, 1), or inf for no clipping",
         );
         if let Some(c) = self.clip_range_vf {
             checks.check(c > 0.0, "clip_range_vf", c, "> 0");
@@ -446,6 +446,36 @@ mod tests {
         // k3: mean((ρ − 1) − log ρ).
         let kl = ratios.iter().map(|r| (r - 1.0) - r.ln()).sum::<f64>() / 8.0;
         assert!((out.approx_kl - kl).abs() < 1e-6, "{} vs {kl}", out.approx_kl);
+    }
+
+    /// `clip_range = inf` is the unclipped surrogate: −mean(ρ·Â), whatever ρ, no clip counted.
+    #[test]
+    fn infinite_clip_range_is_the_plain_surrogate() {
+        let device = Device::flex();
+        let c = PPOConfig {
+            clip_range: f64::INFINITY,
+            vf_coef: 0.0,
+            ent_coef: 0.0,
+            ..PPOConfig::default()
+        };
+        let ratios = [0.1, 0.9, 1.1, 5.0];
+        let adv = [1.0, -1.0, 2.0, 1.0];
+        let new_lp: Vec<f64> = ratios.iter().map(|r: &f64| r.ln()).collect();
+        let zeros = t(&[0.0; 4], &device);
+        let out = ppo_loss(
+            t(&new_lp, &device),
+            t(&[0.0], &device),
+            zeros.clone(),
+            zeros.clone(),
+            zeros.clone(),
+            zeros,
+            t(&adv, &device),
+            &c,
+        );
+        let want = -ratios.iter().zip(adv).map(|(r, a)| r * a).sum::<f64>() / 4.0;
+        let got = host(out.actor_loss)[0];
+        assert!((got - want).abs() < 1e-5, "actor loss {got}, want {want}");
+        assert_eq!(out.clip_fraction, 0.0);
     }
 
     #[test]
