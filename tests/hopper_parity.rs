@@ -5,7 +5,7 @@
 mod mujoco_suite;
 
 use cinder::envs::{Env, EnvError, Hopper, HopperModel, Walker2dModel, make_many};
-use mujoco_suite::{Start, replay, traces};
+use mujoco_suite::{Start, assert_reset_distribution, replay, traces, uniform};
 
 fn model() -> HopperModel {
     HopperModel::load_default().expect("run scripts/setup_mujoco.sh")
@@ -43,6 +43,13 @@ fn hopper_has_gymnasiums_spec_and_reset() {
     assert_ne!(state[..], init[..], "the reset adds noise");
     assert_eq!(obs, state[1..], "obs = qpos[1..] ++ qvel (well inside the velocity clip)");
     assert_eq!(env.reset(Some(2)), obs, "same seed, same reset");
+}
+
+#[test]
+fn hopper_resets_as_gymnasium() {
+    let mut env = Hopper::new(&model());
+    let init = [0.0, 1.25, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    assert_reset_distribution(&mut env, &init, &uniform(12, 5e-3), 4000);
 }
 
 #[test]

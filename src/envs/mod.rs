@@ -35,6 +35,8 @@
 //! Without it set (a system-wide MuJoCo found by pkg-config) nothing is passed on.
 
 #[cfg(feature = "mujoco")]
+mod half_cheetah;
+#[cfg(feature = "mujoco")]
 mod hopper;
 #[cfg(feature = "mujoco")]
 pub mod mujoco;
@@ -43,6 +45,8 @@ mod vec_env;
 #[cfg(feature = "mujoco")]
 mod walker2d;
 
+#[cfg(feature = "mujoco")]
+pub use half_cheetah::{HalfCheetah, HalfCheetahModel, HalfCheetahTask};
 #[cfg(feature = "mujoco")]
 pub use hopper::{Hopper, HopperModel, HopperTask};
 pub use pendulum::Pendulum;
@@ -312,6 +316,7 @@ pub const REGISTRY: &[EnvEntry] = &[
     EnvEntry { id: "Pendulum-v1", build: EnvBuild::Ready(make_defaults::<Pendulum>) },
     mujoco_entry!("Walker2d-v4", walker2d::Walker2dTask),
     mujoco_entry!("Hopper-v4", hopper::HopperTask),
+    mujoco_entry!("HalfCheetah-v4", half_cheetah::HalfCheetahTask),
 ];
 
 /// `n` default-constructed copies of `E`.
@@ -431,7 +436,15 @@ mod tests {
     #[cfg(feature = "mujoco")]
     #[test]
     fn mujoco_envs_are_known_with_the_feature() {
-        assert_eq!(env_ids(), ["Pendulum-v1", "Walker2d-v4", "Hopper-v4"]);
+        assert_eq!(
+            env_ids(),
+            [
+                "Pendulum-v1",
+                "Walker2d-v4",
+                "Hopper-v4",
+                "HalfCheetah-v4",
+            ]
+        );
     }
 
     #[cfg(not(feature = "mujoco"))]

@@ -22,10 +22,11 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, Once};
 
 use mujoco_rs::prelude::{
-    MjData, MjLogMessage, MjModel, MjtLogLevel, MjtState, MjtWarning, set_log_handler,
+    MjData, MjLogMessage, MjModel, MjtLogLevel, MjtObjBase, MjtState, MjtWarning, set_log_handler,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
@@ -47,6 +48,9 @@ pub trait MujocoTask: Copy + fmt::Debug + Send + Sync + 'static {
     const MAX_EPISODE_STEPS: usize;
     /// Length of an observation.
     const OBS_DIM: usize;
+    /// Bodies the task reads by index, with the names Gymnasium reads them by (e.g. Ant's
+    /// `("torso", 1)`): loading the model checks that each name has that index.
+    const BODIES: &'static [(&'static str, usize)] = &[];
 
     /// What a step reports through [`Env::info`], kept in snapshots.
     type Info: Copy + fmt::Debug + Send + Sync + Serialize + DeserializeOwned;
@@ -152,6 +156,15 @@ impl<T: MujocoTask> MujocoModel<T> {
                 T::SIZES
             )));
         }
+        for &(name, index) in T::BODIES {
+            let found = model.name_to_id(MjtObjBase::mjOBJ_BODY, name);
+            if found != Some(index) {
+                return Err(setup_error(format!(
+                    "{} reads body {name:?} as body {index}, the model has it at {found:?}",
+                    T::ID
+                )));
+            }
+        }
         Ok(MujocoModel { model: Arc::new(model), task: PhantomData })
     }
 
@@ -238,6 +251,57 @@ impl MujocoSim {
         self.data.qvel()
     }
 
+    /// The model being simulated.
+    pub fn model(&self) -> &MjModel {
+        self.data.model()
+    }
+
+    /// The model's `opt.timestep` (one `mj_step`).
+    pub fn timestep(&self) -> f64 {
+        self.model().opt().timestep
+    }
+
+    /// Cartesian position of a body's frame (`xpos`; Gymnasium's `get_body_com`).
+    pub fn body_xpos(&self, body: usize) -> [f64; 3] {
+        self.data.xpos()[body]
+    }
+
+    /// Cartesian positions of the bodies' centres of mass (`xipos`), one row per body.
+    pub fn xipos(&self) -> &[[f64; 3]] {
+        self.data.xipos()
+    }
+
+    /// Cartesian position of a site (`site_xpos`).
+    pub fn site_xpos(&self, site: usize) -> [f64; 3] {
+        self.data.site_xpos()[site]
+    }
+
+    /// Com-based body inertias and masses (`cinert`), 10 per body, flat.
+    pub fn cinert(&self) -> &[f64] {
+        self.data.cinert().as_flattened()
+    }
+
+    /// Com-based body velocities (`cvel`, rotation then translation), 6 per body, flat.
+    pub fn cvel(&self) -> &[f64] {
+        self.data.cvel().as_flattened()
+    }
+
+    /// Actuator forces in joint space (`qfrc_actuator`).
+    pub fn qfrc_actuator(&self) -> &[f64] {
+        self.data.qfrc_actuator()
+    }
+
+    /// Constraint forces in joint space (`qfrc_constraint`).
+    pub fn qfrc_constraint(&self) -> &[f64] {
+        self.data.qfrc_constraint()
+    }
+
+    /// Com-based external forces on the bodies (`cfrc_ext`), 6 per body, flat. Filled by
+    /// `mj_rnePostConstraint`, so after a step; a reset leaves it zero.
+    pub fn cfrc_ext(&self) -> &[f64] {
+        self.data.cfrc_ext().as_flattened()
+    }
+
     /// The pose episodes start around (the model's `qpos0`).
     pub fn init_qpos(&self) -> &[f64] {
         &self.init_qpos
@@ -320,17 +384,120 @@ pub fn obs_without_x(sim: &MujocoSim, velocity_clip: f64) -> Vec<f64> {
     obs
 }
 
+/// `qpos[skip..]` ++ `qvel`, unclipped: the observation of the tasks that observe their state
+/// as it is, without the first `skip` positions (the root's x, or x and y).
+pub fn obs_state_from(sim: &MujocoSim, skip: usize) -> Vec<f64> {
+    [&sim.qpos()[skip..], sim.qvel()].concat()
+}
+
+/// `qpos[2..]` ++ `qvel` ++ `cinert` ++ `cvel` ++ `qfrc_actuator` ++ `cfrc_ext`, each flat:
+/// the humanoids' observation, read as the last `mj_step` and `mj_rnePostConstraint` left them.
+pub fn obs_state_and_body_dynamics(sim: &MujocoSim) -> Vec<f64> {
+    [&sim.qpos()[2..], sim.qvel(), sim.cinert(), sim.cvel(), sim.qfrc_actuator(), sim.cfrc_ext()]
+        .concat()
+}
+
+/// A step's progress in the ground plane, Gymnasium's `xy_position_after` and `xy_velocity`:
+/// a position after the step and its mean velocity over the step.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct XyProgress {
+    /// Position after the step.
+    pub xy: [f64; 2],
+    /// `(xy_after - xy_before) / dt`.
+    pub velocity: [f64; 2],
+}
+
+/// [`MujocoSim::do_simulation`] for a task rewarded for moving in the plane, with the point it
+/// tracks read by `position` before and after (the kinematics as they are: no `mj_forward`).
+pub fn step_in_plane(
+    sim: &mut MujocoSim,
+    action: &[f64],
+    position: fn(&MujocoSim) -> [f64; 2],
+) -> XyProgress {
+    let before = position(sim);
+    sim.do_simulation(action);
+    let xy = position(sim);
+    let dt = sim.dt();
+    XyProgress { xy, velocity: [(xy[0] - before[0]) / dt, (xy[1] - before[1]) / dt] }
+}
+
+/// The named values of an [`XyProgress`] in Gymnasium's order: `x_position`, `y_position`,
+/// `distance_from_origin` (`np.linalg.norm(xy)`), `x_velocity`, `y_velocity`.
+pub fn xy_progress_info(progress: &XyProgress) -> [(&'static str, f64); 5] {
+    let XyProgress { xy, velocity } = *progress;
+    [
+        ("x_position", xy[0]),
+        ("y_position", xy[1]),
+        ("distance_from_origin", norm(&xy)),
+        ("x_velocity", velocity[0]),
+        ("y_velocity", velocity[1]),
+    ]
+}
+
+/// `clip(v, -limit, limit)` of every entry, as `np.clip` (NaN stays NaN).
+pub fn clipped(values: &[f64], limit: f64) -> impl Iterator<Item = f64> + '_ {
+    values.iter().map(move |v| v.clamp(-limit, limit))
+}
+
 /// `base[i] + U(-scale, scale)` for every entry, drawn in order: Gymnasium's
 /// `base + np_random.uniform(low=-scale, high=scale, size=len)` (the reset noise of most tasks).
 pub fn uniform_noise(rng: &mut ChaCha8Rng, base: &[f64], scale: f64) -> Vec<f64> {
     base.iter().map(|b| b + rng.random_range(-scale..scale)).collect()
 }
 
-/// `Σ v²` summed left to right, as `np.sum(np.square(v))` does for fewer than 8 values (its
-/// pairwise summation unrolls from 8 on): Gymnasium's control cost, bit for bit.
+/// `base[i] + scale × N(0, 1)` for every entry, drawn in order: Gymnasium's
+/// `base + scale * np_random.standard_normal(len)` (the velocity noise of HalfCheetah, Ant and
+/// InvertedDoublePendulum).
+pub fn normal_noise(rng: &mut ChaCha8Rng, base: &[f64], scale: f64) -> Vec<f64> {
+    base.iter().map(|b| b + scale * rng.sample::<f64, _>(StandardNormal)).collect()
+}
+
+/// Values numpy's pairwise summation adds with 8 accumulators before it splits in halves.
+const PAIRWISE_BLOCK: usize = 128;
+
+/// `np.sum(values)` of float64, bit for bit: numpy's pairwise summation. Fewer than 8 values
+/// are added left to right (from 0); up to 128 go into 8 interleaved partial sums, which are
+/// combined as a tree, then the leftovers beyond the last multiple of 8 are added in order;
+/// longer slices are split in two at a multiple of 8 near the middle.
+pub fn pairwise_sum(values: &[f64]) -> f64 {
+    let n = values.len();
+    if n < 8 {
+        return values.iter().fold(0.0, |sum, v| sum + v);
+    }
+    if n > PAIRWISE_BLOCK {
+        let half = n / 2 - (n / 2) % 8;
+        return pairwise_sum(&values[..half]) + pairwise_sum(&values[half..]);
+    }
+    let whole = n - n % 8;
+    let mut r: [f64; 8] = values[..8].try_into().expect("8 values");
+    for block in values[8..whole].chunks_exact(8) {
+        for (acc, v) in r.iter_mut().zip(block) {
+            *acc += v;
+        }
+    }
+    let tree = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]));
+    values[whole..].iter().fold(tree, |sum, v| sum + v)
+}
+
+/// `np.sum(np.square(values))`, bit for bit ([`pairwise_sum`] of the squares): Gymnasium's
+/// control and contact costs.
 pub fn sum_of_squares(values: &[f64]) -> f64 {
-    debug_assert!(values.len() < 8, "numpy sums 8 or more values in another order");
-    values.iter().fold(0.0, |sum, v| sum + v * v)
+    if values.len() < 8 {
+        // The same sum without the buffer: the common case of a few actions.
+        return values.iter().fold(0.0, |sum, v| sum + v * v);
+    }
+    let squares: Vec<f64> = values.iter().map(|v| v * v).collect();
+    pairwise_sum(&squares)
+}
+
+/// `np.linalg.norm(v)` of a vector, bit for bit as Gymnasium's NumPy computes it: the square
+/// root of `v · v`, which its BLAS forms as a chain of fused multiply-adds
+/// (`fma(v2, v2, fma(v1, v1, v0 * v0))`). Matches on CPUs with FMA, where the reference ran.
+pub fn norm(values: &[f64]) -> f64 {
+    match values.split_first() {
+        None => 0.0,
+        Some((first, rest)) => rest.iter().fold(first * first, |acc, v| v.mul_add(*v, acc)).sqrt(),
+    }
 }
 
 /// The MuJoCo state a snapshot holds: `mjSTATE_INTEGRATION`, MuJoCo's own definition of
@@ -524,6 +691,38 @@ mod tests {
     fn model_path_var_is_named_after_the_file() {
         assert_eq!(model_path_var("walker2d.xml"), "CINDER_WALKER2D_XML");
         assert_eq!(model_path_var("half_cheetah.xml"), "CINDER_HALF_CHEETAH_XML");
+    }
+
+    #[test]
+    fn pairwise_sum_adds_as_numpy() {
+        // Below 8 values: left to right.
+        let few = [1e16, 1.0, -1e16, 1.0];
+        assert_eq!(pairwise_sum(&few), ((1e16 + 1.0) - 1e16) + 1.0);
+        // 8 values: a tree, which here keeps the small terms that left to right loses.
+        let eight = [1e16, 1.0, 1.0, 1.0, -1e16, 1.0, 1.0, 1.0];
+        let sequential = eight.iter().fold(0.0, |s, v| s + v);
+        assert_eq!(pairwise_sum(&eight), 6.0);
+        assert_ne!(pairwise_sum(&eight), sequential);
+        // 17 values: 8 interleaved partial sums (the 9th value joins the 1st), then the leftover.
+        let mut seventeen = [0.0; 17];
+        seventeen[0] = 1e16;
+        seventeen[8] = 1.0;
+        seventeen[16] = 1.0;
+        seventeen[1] = -1e16;
+        assert_eq!(pairwise_sum(&seventeen), ((1e16 + 1.0) + -1e16) + 1.0);
+        // Beyond 128: halves at a multiple of 8.
+        let long: Vec<f64> = (0..300).map(|i| f64::from(i) * 0.1).collect();
+        assert_eq!(pairwise_sum(&long), pairwise_sum(&long[..144]) + pairwise_sum(&long[144..]));
+        assert_eq!(sum_of_squares(&[3.0, 4.0]), 25.0);
+        assert_eq!(sum_of_squares(&eight), pairwise_sum(&eight.map(|v| v * v)));
+    }
+
+    #[test]
+    fn norm_is_a_fused_chain() {
+        assert_eq!(norm(&[3.0, 4.0]), 5.0);
+        assert_eq!(norm(&[]), 0.0);
+        let (x, y, z) = (0.1f64, 0.7f64, -0.3f64);
+        assert_eq!(norm(&[x, y, z]), z.mul_add(z, y.mul_add(y, x * x)).sqrt());
     }
 
     #[test]

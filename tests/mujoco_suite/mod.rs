@@ -4,7 +4,11 @@
 //! No tolerance is used anywhere: the same MuJoCo build runs the same arithmetic on the same
 //! inputs, so every f64 (observation, reward, info, qpos, qvel) must have Gymnasium's bits.
 //! NumPy's random streams are not reproduced, so each episode starts from the `init` state the
-//! trace recorded.
+//! trace recorded; the reset distribution is checked statistically instead
+//! ([`assert_reset_distribution`]).
+//!
+//! Each test crate uses part of this module.
+#![allow(dead_code)]
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -144,4 +148,118 @@ pub fn replay<T: MujocoTask>(model: &MujocoModel<T>, trace: &Trace, start: Start
     let last = trace.steps.last().expect("at least one step");
     assert_eq!(last.terminated, trace.header.end == "terminated", "{name} end");
     assert_eq!(last.truncated, trace.header.end == "truncated", "{name} end");
+}
+
+/// The distribution of one coordinate of a reset state around its initial value.
+#[derive(Clone, Copy, Debug)]
+pub enum Noise {
+    /// `U(-s, s)`.
+    Uniform(f64),
+    /// `N(0, σ²)`.
+    Normal(f64),
+    /// One coordinate of a point uniform in the open disc of radius `r` (Reacher's goal).
+    Disc(f64),
+    /// None: always exactly the initial value.
+    Exact,
+}
+
+/// `Uniform(s)` for each of `n` coordinates.
+pub fn uniform(n: usize, s: f64) -> Vec<Noise> {
+    vec![Noise::Uniform(s); n]
+}
+
+/// `Normal(σ)` for each of `n` coordinates.
+pub fn normal(n: usize, sigma: f64) -> Vec<Noise> {
+    vec![Noise::Normal(sigma); n]
+}
+
+/// Share of N(0, 1) outside ±2 (`erfc(√2)`).
+const NORMAL_BEYOND_2_SIGMA: f64 = 0.04550026389635842;
+
+/// Tolerance of every estimate, in standard errors: a correct distribution fails with
+/// probability ~1e-6 per check, a wrong one (another scale or kind) is far outside.
+const STANDARD_ERRORS: f64 = 5.0;
+
+impl Noise {
+    /// `(E[u²], Var[u²])` of the distribution: the second moment and its sampling spread.
+    fn second_moment(self) -> (f64, f64) {
+        match self {
+            Noise::Uniform(s) => (s * s / 3.0, 4.0 * s.powi(4) / 45.0),
+            Noise::Normal(sigma) => (sigma * sigma, 2.0 * sigma.powi(4)),
+            // x = ρ cos θ with ρ² ~ U(0, r²): E[x²] = r²/4, E[x⁴] = r⁴/8.
+            Noise::Disc(r) => (r * r / 4.0, r.powi(4) / 16.0),
+            Noise::Exact => (0.0, 0.0),
+        }
+    }
+
+    /// Checks one coordinate's deviations `u` from its initial value.
+    fn check(self, what: &str, u: &[f64]) {
+        let n = u.len() as f64;
+        if let Noise::Exact = self {
+            assert!(u.iter().all(|&u| u == 0.0), "{what}: not exactly the initial value");
+            return;
+        }
+        let (m2, var_m2) = self.second_moment();
+        let mean = u.iter().sum::<f64>() / n;
+        let second = u.iter().map(|u| u * u).sum::<f64>() / n;
+        let mean_tol = STANDARD_ERRORS * (m2 / n).sqrt();
+        assert!(mean.abs() < mean_tol, "{what}: mean {mean:e}, expected 0 ± {mean_tol:e}");
+        let m2_tol = STANDARD_ERRORS * (var_m2 / n).sqrt();
+        assert!(
+            (second - m2).abs() < m2_tol,
+            "{what}: E[u²] = {second:e}, expected {m2:e} ± {m2_tol:e}"
+        );
+        // Adding the noise to the initial value and subtracting it again rounds a little.
+        let eps = 1e-12;
+        match self {
+            Noise::Uniform(s) | Noise::Disc(s) => {
+                let max = u.iter().fold(0.0f64, |max, u| max.max(u.abs()));
+                assert!(max < s + eps, "{what}: |u| up to {max:e}, beyond {s:e}");
+                if let Noise::Uniform(_) = self {
+                    // A fraction 1 % from each edge is empty with probability 0.99ⁿ.
+                    let (lo, hi) = u.iter().fold((s, -s), |(lo, hi), &u| (lo.min(u), hi.max(u)));
+                    assert!(lo < -0.99 * s && hi > 0.99 * s, "{what}: range [{lo:e}, {hi:e}]");
+                }
+            }
+            Noise::Normal(sigma) => {
+                let p = NORMAL_BEYOND_2_SIGMA;
+                let beyond = u.iter().filter(|u| u.abs() > 2.0 * sigma).count() as f64 / n;
+                let tol = STANDARD_ERRORS * (p * (1.0 - p) / n).sqrt();
+                assert!(
+                    (beyond - p).abs() < tol,
+                    "{what}: {beyond} beyond 2σ, expected {p} ± {tol}"
+                );
+            }
+            Noise::Exact => unreachable!(),
+        }
+    }
+}
+
+/// Resets `env` from `n` seeds and checks that each coordinate of the state (`qpos ++ qvel`)
+/// minus `init` follows its `noise`, and that neighbouring noisy coordinates are uncorrelated.
+pub fn assert_reset_distribution(env: &mut dyn Env, init: &[f64], noise: &[Noise], n: usize) {
+    let id = env.spec().id.clone();
+    assert_eq!(init.len(), noise.len(), "{id}: one noise per state coordinate");
+    let deviations: Vec<Vec<f64>> = (0..n as u64)
+        .map(|seed| {
+            env.reset(Some(1000 + seed));
+            let state = env.state();
+            assert_eq!(state.len(), init.len(), "{id}: state length");
+            state.iter().zip(init).map(|(s, i)| s - i).collect()
+        })
+        .collect();
+    let column = |k: usize| -> Vec<f64> { deviations.iter().map(|d| d[k]).collect() };
+    for (k, kind) in noise.iter().enumerate() {
+        kind.check(&format!("{id} reset, state[{k}] ({kind:?})"), &column(k));
+    }
+    for k in 1..noise.len() {
+        let (a, b) = (noise[k - 1].second_moment().0, noise[k].second_moment().0);
+        if a == 0.0 || b == 0.0 {
+            continue;
+        }
+        let (x, y) = (column(k - 1), column(k));
+        let corr = x.iter().zip(&y).map(|(x, y)| x * y).sum::<f64>() / n as f64 / (a * b).sqrt();
+        let tol = STANDARD_ERRORS / (n as f64).sqrt();
+        assert!(corr.abs() < tol, "{id} reset: state[{}], state[{k}] correlate ({corr})", k - 1);
+    }
 }

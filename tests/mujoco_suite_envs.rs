@@ -1,0 +1,138 @@
+//! The Gymnasium 1.1.1 MuJoCo v4 suite beyond Hopper and Walker2d against Gymnasium 1.1.1 +
+//! MuJoCo 3.17.0: per env, every reference trace of `tests/fixtures/` replayed bit for bit from
+//! its recorded state (by both start paths), the spec and model facts of
+//! `tests/fixtures/REFERENCE_SUITE.md`, and the reset distribution, checked statistically.
+
+mod mujoco_suite;
+
+use cinder::envs::mujoco::{MujocoEnv, MujocoModel, MujocoTask};
+use cinder::envs::{
+    Env, EnvError, HalfCheetahTask,
+    Walker2dTask,
+    make_many,
+};
+use mujoco_rs::prelude::MjtIntegrator;
+use mujoco_suite::{Noise, Start, assert_reset_distribution, normal, replay, traces, uniform};
+
+/// Resets per reset-distribution test.
+const RESETS: usize = 4000;
+
+/// What an env of the suite must be, from `REFERENCE_SUITE.md`'s model table and its sections.
+struct Facts {
+    /// Trace file prefix and count.
+    traces: (&'static str, usize),
+    obs_dim: usize,
+    /// Every actuator's ctrlrange is ±this.
+    action_bound: f64,
+    max_episode_steps: usize,
+    frame_skip: usize,
+    timestep: f64,
+    integrator: MjtIntegrator,
+    /// The model's `qpos0` (Gymnasium's `init_qpos`).
+    init_qpos: Vec<f64>,
+    /// The qpos the reset draws around, where it is not `init_qpos`.
+    reset_qpos: Option<Vec<f64>>,
+    /// The reset's noise on each coordinate of `qpos ++ qvel` (velocities around zero).
+    reset_noise: Vec<Noise>,
+}
+
+fn model<T: MujocoTask>() -> MujocoModel<T> {
+    MujocoModel::<T>::load_default().expect("run scripts/setup_mujoco.sh")
+}
+
+fn check_replays<T: MujocoTask>(facts: Facts) {
+    let model = model::<T>();
+    let (prefix, count) = facts.traces;
+    for trace in &traces(prefix, T::ID, count) {
+        replay(&model, trace, Start::SimState);
+        // Every trace starts from a reset-like state (zero warm start, time 0), so the
+        // Env::set_state path must reproduce all of them too.
+        replay(&model, trace, Start::EnvSetState);
+    }
+}
+
+fn check_spec<T: MujocoTask>(facts: Facts) {
+    let model = model::<T>();
+    let m = model.mj_model();
+    assert_eq!(m.opt().timestep, facts.timestep, "{}", T::ID);
+    assert_eq!(m.opt().integrator, facts.integrator as i32, "{}", T::ID);
+    assert_eq!(m.qpos0(), facts.init_qpos, "{}", T::ID);
+    let env = MujocoEnv::<T>::new(&model);
+    let spec = env.spec();
+    assert_eq!(spec.id, T::ID);
+    let (nq, nv, nu) = T::SIZES;
+    assert_eq!((m.nq() as usize, m.nv() as usize, m.nu() as usize), (nq, nv, nu));
+    assert_eq!((spec.obs_dim, spec.act_dim), (facts.obs_dim, nu), "{}", T::ID);
+    let bound = facts.action_bound;
+    assert_eq!((&spec.action_low, &spec.action_high), (&vec![-bound; nu], &vec![bound; nu]));
+    assert_eq!(spec.max_episode_steps, facts.max_episode_steps, "{}", T::ID);
+    assert_eq!(MujocoEnv::<T>::FRAME_SKIP, facts.frame_skip, "{}", T::ID);
+    assert_eq!(env.sim().dt(), facts.timestep * facts.frame_skip as f64, "{}", T::ID);
+    assert_eq!(facts.reset_noise.len(), nq + nv, "{}", T::ID);
+    let mut env = make_many(T::ID, 1).unwrap().pop().unwrap();
+    assert_eq!(env.reset(Some(3)).len(), facts.obs_dim, "{}: the reset's obs", T::ID);
+    let step = env.step(&vec![0.0; nu]).unwrap();
+    assert_eq!(step.obs.len(), facts.obs_dim, "{}: a step's obs", T::ID);
+    let reset_again = env.reset(Some(3));
+    assert_eq!(env.reset(Some(3)), reset_again, "{}: same seed, same reset", T::ID);
+}
+
+fn check_resets<T: MujocoTask>(facts: Facts) {
+    let mut env = MujocoEnv::<T>::new(&model::<T>());
+    let qpos = facts.reset_qpos.unwrap_or(facts.init_qpos);
+    let init = [qpos, vec![0.0; T::SIZES.1]].concat();
+    assert_reset_distribution(&mut env, &init, &facts.reset_noise, RESETS);
+}
+
+/// The three tests of one env, in a module named after it.
+macro_rules! suite_env {
+    ($name:ident, $task:ty, $facts:expr) => {
+        mod $name {
+            use super::*;
+
+            #[test]
+            fn matches_gymnasium_traces_bit_for_bit() {
+                check_replays::<$task>($facts);
+            }
+
+            #[test]
+            fn has_gymnasiums_spec() {
+                check_spec::<$task>($facts);
+            }
+
+            #[test]
+            fn resets_as_gymnasium() {
+                check_resets::<$task>($facts);
+            }
+        }
+    };
+}
+
+/// `[v]` followed by `n` zeros.
+fn then_zeros(head: &[f64], n: usize) -> Vec<f64> {
+    [head, &vec![0.0; n]].concat()
+}
+
+suite_env!(
+    half_cheetah,
+    HalfCheetahTask,
+    Facts {
+        traces: ("halfcheetah", 3),
+        obs_dim: 17,
+        action_bound: 1.0,
+        max_episode_steps: 1000,
+        frame_skip: 5,
+        timestep: 0.01,
+        integrator: MjtIntegrator::mjINT_EULER,
+        init_qpos: vec![0.0; 9],
+        reset_qpos: None,
+        reset_noise: [uniform(9, 0.1), normal(9, 0.1)].concat(),
+    }
+);
+
+#[test]
+fn walker2d_resets_as_gymnasium() {
+    let mut env = MujocoEnv::<Walker2dTask>::new(&model());
+    let init = then_zeros(&[0.0, 1.25], 16);
+    assert_reset_distribution(&mut env, &init, &uniform(18, 5e-3), RESETS);
+}
