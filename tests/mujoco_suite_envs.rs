@@ -8,7 +8,7 @@ mod mujoco_suite;
 use cinder::envs::mujoco::{MujocoEnv, MujocoModel, MujocoTask};
 use cinder::envs::{
     Env, EnvError, HalfCheetahTask,
-    Walker2dTask,
+    SwimmerTask, Walker2dTask,
     make_many,
 };
 use mujoco_rs::prelude::MjtIntegrator;
@@ -127,6 +127,23 @@ suite_env!(
         init_qpos: vec![0.0; 9],
         reset_qpos: None,
         reset_noise: [uniform(9, 0.1), normal(9, 0.1)].concat(),
+    }
+);
+
+suite_env!(
+    swimmer,
+    SwimmerTask,
+    Facts {
+        traces: ("swimmer", 3),
+        obs_dim: 8,
+        action_bound: 1.0,
+        max_episode_steps: 1000,
+        frame_skip: 4,
+        timestep: 0.01,
+        integrator: MjtIntegrator::mjINT_RK4,
+        init_qpos: vec![0.0; 5],
+        reset_qpos: None,
+        reset_noise: uniform(10, 0.1),
     }
 );
 

@@ -41,6 +41,8 @@ mod hopper;
 #[cfg(feature = "mujoco")]
 pub mod mujoco;
 mod pendulum;
+#[cfg(feature = "mujoco")]
+mod swimmer;
 mod vec_env;
 #[cfg(feature = "mujoco")]
 mod walker2d;
@@ -50,6 +52,8 @@ pub use half_cheetah::{HalfCheetah, HalfCheetahModel, HalfCheetahTask};
 #[cfg(feature = "mujoco")]
 pub use hopper::{Hopper, HopperModel, HopperTask};
 pub use pendulum::Pendulum;
+#[cfg(feature = "mujoco")]
+pub use swimmer::{Swimmer, SwimmerModel, SwimmerTask};
 pub use vec_env::{EpisodeEnd, SlotSnapshot, VecEnv, VecStep};
 #[cfg(feature = "mujoco")]
 pub use walker2d::{Walker2d, Walker2dModel, Walker2dTask};
@@ -317,6 +321,7 @@ pub const REGISTRY: &[EnvEntry] = &[
     mujoco_entry!("Walker2d-v4", walker2d::Walker2dTask),
     mujoco_entry!("Hopper-v4", hopper::HopperTask),
     mujoco_entry!("HalfCheetah-v4", half_cheetah::HalfCheetahTask),
+    mujoco_entry!("Swimmer-v4", swimmer::SwimmerTask),
 ];
 
 /// `n` default-constructed copies of `E`.
@@ -443,6 +448,7 @@ mod tests {
                 "Walker2d-v4",
                 "Hopper-v4",
                 "HalfCheetah-v4",
+                "Swimmer-v4",
             ]
         );
     }
