@@ -8,7 +8,7 @@ mod mujoco_suite;
 use cinder::envs::mujoco::{MujocoEnv, MujocoModel, MujocoTask};
 use cinder::envs::{
     Env, EnvError, HalfCheetahTask,
-    SwimmerTask, Walker2dTask,
+    InvertedPendulumTask, SwimmerTask, Walker2dTask,
     make_many,
 };
 use mujoco_rs::prelude::MjtIntegrator;
@@ -144,6 +144,23 @@ suite_env!(
         init_qpos: vec![0.0; 5],
         reset_qpos: None,
         reset_noise: uniform(10, 0.1),
+    }
+);
+
+suite_env!(
+    inverted_pendulum,
+    InvertedPendulumTask,
+    Facts {
+        traces: ("invertedpendulum", 5),
+        obs_dim: 4,
+        action_bound: 3.0,
+        max_episode_steps: 1000,
+        frame_skip: 2,
+        timestep: 0.02,
+        integrator: MjtIntegrator::mjINT_RK4,
+        init_qpos: vec![0.0; 2],
+        reset_qpos: None,
+        reset_noise: uniform(4, 0.01),
     }
 );
 

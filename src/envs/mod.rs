@@ -39,6 +39,8 @@ mod half_cheetah;
 #[cfg(feature = "mujoco")]
 mod hopper;
 #[cfg(feature = "mujoco")]
+mod inverted_pendulum;
+#[cfg(feature = "mujoco")]
 pub mod mujoco;
 mod pendulum;
 #[cfg(feature = "mujoco")]
@@ -51,6 +53,8 @@ mod walker2d;
 pub use half_cheetah::{HalfCheetah, HalfCheetahModel, HalfCheetahTask};
 #[cfg(feature = "mujoco")]
 pub use hopper::{Hopper, HopperModel, HopperTask};
+#[cfg(feature = "mujoco")]
+pub use inverted_pendulum::{InvertedPendulum, InvertedPendulumModel, InvertedPendulumTask};
 pub use pendulum::Pendulum;
 #[cfg(feature = "mujoco")]
 pub use swimmer::{Swimmer, SwimmerModel, SwimmerTask};
@@ -322,6 +326,7 @@ pub const REGISTRY: &[EnvEntry] = &[
     mujoco_entry!("Hopper-v4", hopper::HopperTask),
     mujoco_entry!("HalfCheetah-v4", half_cheetah::HalfCheetahTask),
     mujoco_entry!("Swimmer-v4", swimmer::SwimmerTask),
+    mujoco_entry!("InvertedPendulum-v4", inverted_pendulum::InvertedPendulumTask),
 ];
 
 /// `n` default-constructed copies of `E`.
@@ -449,6 +454,7 @@ mod tests {
                 "Hopper-v4",
                 "HalfCheetah-v4",
                 "Swimmer-v4",
+                "InvertedPendulum-v4",
             ]
         );
     }
