@@ -8,7 +8,7 @@ mod mujoco_suite;
 use cinder::envs::mujoco::{MujocoEnv, MujocoModel, MujocoTask};
 use cinder::envs::{
     Env, EnvError, HalfCheetahTask,
-    InvertedPendulumTask, SwimmerTask, Walker2dTask,
+    InvertedDoublePendulumTask, InvertedPendulumTask, SwimmerTask, Walker2dTask,
     make_many,
 };
 use mujoco_rs::prelude::MjtIntegrator;
@@ -161,6 +161,23 @@ suite_env!(
         init_qpos: vec![0.0; 2],
         reset_qpos: None,
         reset_noise: uniform(4, 0.01),
+    }
+);
+
+suite_env!(
+    inverted_double_pendulum,
+    InvertedDoublePendulumTask,
+    Facts {
+        traces: ("inverteddoublependulum", 5),
+        obs_dim: 11,
+        action_bound: 1.0,
+        max_episode_steps: 1000,
+        frame_skip: 5,
+        timestep: 0.01,
+        integrator: MjtIntegrator::mjINT_RK4,
+        init_qpos: vec![0.0; 3],
+        reset_qpos: None,
+        reset_noise: [uniform(3, 0.1), normal(3, 0.1)].concat(),
     }
 );
 

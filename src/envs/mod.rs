@@ -39,6 +39,8 @@ mod half_cheetah;
 #[cfg(feature = "mujoco")]
 mod hopper;
 #[cfg(feature = "mujoco")]
+mod inverted_double_pendulum;
+#[cfg(feature = "mujoco")]
 mod inverted_pendulum;
 #[cfg(feature = "mujoco")]
 pub mod mujoco;
@@ -53,6 +55,10 @@ mod walker2d;
 pub use half_cheetah::{HalfCheetah, HalfCheetahModel, HalfCheetahTask};
 #[cfg(feature = "mujoco")]
 pub use hopper::{Hopper, HopperModel, HopperTask};
+#[cfg(feature = "mujoco")]
+pub use inverted_double_pendulum::{
+    InvertedDoublePendulum, InvertedDoublePendulumModel, InvertedDoublePendulumTask,
+};
 #[cfg(feature = "mujoco")]
 pub use inverted_pendulum::{InvertedPendulum, InvertedPendulumModel, InvertedPendulumTask};
 pub use pendulum::Pendulum;
@@ -327,6 +333,10 @@ pub const REGISTRY: &[EnvEntry] = &[
     mujoco_entry!("HalfCheetah-v4", half_cheetah::HalfCheetahTask),
     mujoco_entry!("Swimmer-v4", swimmer::SwimmerTask),
     mujoco_entry!("InvertedPendulum-v4", inverted_pendulum::InvertedPendulumTask),
+    mujoco_entry!(
+        "InvertedDoublePendulum-v4",
+        inverted_double_pendulum::InvertedDoublePendulumTask
+    ),
 ];
 
 /// `n` default-constructed copies of `E`.
@@ -455,6 +465,7 @@ mod tests {
                 "HalfCheetah-v4",
                 "Swimmer-v4",
                 "InvertedPendulum-v4",
+                "InvertedDoublePendulum-v4",
             ]
         );
     }

@@ -1,0 +1,86 @@
+//! InvertedDoublePendulum-v4, as Gymnasium 1.1.1 defines it
+//! (`gymnasium/envs/mujoco/inverted_double_pendulum_v4.py`), on the
+//! [MuJoCo core](super::mujoco), with Gymnasium's expression order in f64 (bit for bit against
+//! its traces on the same MuJoCo build).
+
+use rand_chacha::ChaCha8Rng;
+
+use super::mujoco::{
+    MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, clipped, normal_noise, uniform_noise,
+};
+
+/// Reward for staying up, before the penalties.
+const ALIVE_BONUS: f64 = 10.0;
+/// Weight of the tip's squared x in the distance penalty.
+const TIP_X_WEIGHT: f64 = 0.01;
+/// The tip's target height (the distance penalty is `(y - this)²`).
+const TIP_Y_TARGET: f64 = 2.0;
+/// Weights of the two hinges' squared velocities.
+const VELOCITY_WEIGHTS: (f64, f64) = (1e-3, 5e-3);
+/// The episode terminates once the tip is at or below this height.
+const MIN_TIP_Y: f64 = 1.0;
+/// Reset noise: U(-scale, scale) on every qpos entry, N(0, scale²) on every qvel entry.
+const RESET_NOISE_SCALE: f64 = 0.1;
+/// Observed velocities and constraint forces are clipped to ±this.
+const OBS_CLIP: f64 = 10.0;
+/// The site at the top of the second pole ("tip"), read by index as Gymnasium does.
+const TIP_SITE: usize = 0;
+
+/// The InvertedDoublePendulum-v4 task: keep two stacked poles upright on a sliding cart.
+///
+/// Observation (11): the cart's position, `sin` and `cos` of the two hinge angles,
+/// `clip(qvel, ±10)` and `clip(qfrc_constraint, ±10)`. Action (1): the force on the cart. The
+/// reward is 10 minus a penalty on the tip's distance from `(0, 2)` (x weighted 0.01) and on the
+/// hinge velocities. The episode terminates when the tip is at or below height 1 (read from the
+/// kinematics as the last `mj_step` left them), and is truncated at the 1000th step. No info.
+#[derive(Debug, Clone, Copy)]
+pub struct InvertedDoublePendulumTask;
+
+/// InvertedDoublePendulum-v4 as an [`Env`](super::Env).
+pub type InvertedDoublePendulum = MujocoEnv<InvertedDoublePendulumTask>;
+
+/// The InvertedDoublePendulum-v4 model (`inverted_double_pendulum.xml`), shared by all copies.
+pub type InvertedDoublePendulumModel = MujocoModel<InvertedDoublePendulumTask>;
+
+impl MujocoTask for InvertedDoublePendulumTask {
+    const ID: &'static str = "InvertedDoublePendulum-v4";
+    const MODEL_FILE: &'static str = "inverted_double_pendulum.xml";
+    /// The cart's slider and 2 hinges; 1 motor.
+    const SIZES: (usize, usize, usize) = (3, 3, 1);
+    const FRAME_SKIP: usize = 5;
+    const MAX_EPISODE_STEPS: usize = 1000;
+    const OBS_DIM: usize = 11;
+
+    type Info = ();
+
+    fn initial_state(sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
+        let qpos = uniform_noise(rng, sim.init_qpos(), RESET_NOISE_SCALE);
+        let qvel = normal_noise(rng, sim.init_qvel(), RESET_NOISE_SCALE);
+        (qpos, qvel)
+    }
+
+    fn observe(sim: &MujocoSim) -> Vec<f64> {
+        let (cart, angles) = sim.qpos().split_first().expect("nq = 3");
+        let mut obs = Vec::with_capacity(Self::OBS_DIM);
+        obs.push(*cart);
+        obs.extend(angles.iter().map(|a| a.sin()));
+        obs.extend(angles.iter().map(|a| a.cos()));
+        obs.extend(clipped(sim.qvel(), OBS_CLIP));
+        obs.extend(clipped(sim.qfrc_constraint(), OBS_CLIP));
+        obs
+    }
+
+    fn step(sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
+        sim.do_simulation(action);
+        let [x, _, y] = sim.site_xpos(TIP_SITE);
+        let dist_penalty = TIP_X_WEIGHT * (x * x) + (y - TIP_Y_TARGET) * (y - TIP_Y_TARGET);
+        let (v1, v2) = (sim.qvel()[1], sim.qvel()[2]);
+        let vel_penalty = VELOCITY_WEIGHTS.0 * (v1 * v1) + VELOCITY_WEIGHTS.1 * (v2 * v2);
+        let reward = ALIVE_BONUS - dist_penalty - vel_penalty;
+        Transition { reward, terminated: y <= MIN_TIP_Y, info: () }
+    }
+
+    fn info(_: &Self::Info) -> Vec<(&'static str, f64)> {
+        Vec::new()
+    }
+}
