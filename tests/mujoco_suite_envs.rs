@@ -8,7 +8,7 @@ mod mujoco_suite;
 use cinder::envs::mujoco::{MujocoEnv, MujocoModel, MujocoTask};
 use cinder::envs::{
     Env, EnvError, HalfCheetahTask,
-    InvertedDoublePendulumTask, InvertedPendulumTask, SwimmerTask, Walker2dTask,
+    InvertedDoublePendulumTask, InvertedPendulumTask, ReacherTask, SwimmerTask, Walker2dTask,
     make_many,
 };
 use mujoco_rs::prelude::MjtIntegrator;
@@ -178,6 +178,31 @@ suite_env!(
         init_qpos: vec![0.0; 3],
         reset_qpos: None,
         reset_noise: [uniform(3, 0.1), normal(3, 0.1)].concat(),
+    }
+);
+
+suite_env!(
+    reacher,
+    ReacherTask,
+    Facts {
+        traces: ("reacher", 4),
+        obs_dim: 11,
+        action_bound: 1.0,
+        max_episode_steps: 50,
+        frame_skip: 2,
+        timestep: 0.01,
+        integrator: MjtIntegrator::mjINT_RK4,
+        // The target's sliders are at (0.1, -0.1) in the model; the reset replaces them by the
+        // goal, drawn in a disc around the origin, and holds the target still.
+        init_qpos: vec![0.0, 0.0, 0.1, -0.1],
+        reset_qpos: Some(vec![0.0; 4]),
+        reset_noise: [
+            uniform(2, 0.1),
+            vec![Noise::Disc(0.2); 2],
+            uniform(2, 0.005),
+            vec![Noise::Exact; 2],
+        ]
+        .concat(),
     }
 );
 

@@ -46,6 +46,8 @@ mod inverted_pendulum;
 pub mod mujoco;
 mod pendulum;
 #[cfg(feature = "mujoco")]
+mod reacher;
+#[cfg(feature = "mujoco")]
 mod swimmer;
 mod vec_env;
 #[cfg(feature = "mujoco")]
@@ -62,6 +64,8 @@ pub use inverted_double_pendulum::{
 #[cfg(feature = "mujoco")]
 pub use inverted_pendulum::{InvertedPendulum, InvertedPendulumModel, InvertedPendulumTask};
 pub use pendulum::Pendulum;
+#[cfg(feature = "mujoco")]
+pub use reacher::{Reacher, ReacherModel, ReacherTask};
 #[cfg(feature = "mujoco")]
 pub use swimmer::{Swimmer, SwimmerModel, SwimmerTask};
 pub use vec_env::{EpisodeEnd, SlotSnapshot, VecEnv, VecStep};
@@ -337,6 +341,7 @@ pub const REGISTRY: &[EnvEntry] = &[
         "InvertedDoublePendulum-v4",
         inverted_double_pendulum::InvertedDoublePendulumTask
     ),
+    mujoco_entry!("Reacher-v4", reacher::ReacherTask),
 ];
 
 /// `n` default-constructed copies of `E`.
@@ -466,6 +471,7 @@ mod tests {
                 "Swimmer-v4",
                 "InvertedPendulum-v4",
                 "InvertedDoublePendulum-v4",
+                "Reacher-v4",
             ]
         );
     }
