@@ -7,7 +7,7 @@ mod mujoco_suite;
 
 use cinder::envs::mujoco::{MujocoEnv, MujocoModel, MujocoTask};
 use cinder::envs::{
-    Env, EnvError, HalfCheetahTask,
+    AntTask, Env, EnvError, HalfCheetahTask,
     InvertedDoublePendulumTask, InvertedPendulumTask, ReacherTask, SwimmerTask, Walker2dTask,
     make_many,
 };
@@ -206,9 +206,45 @@ suite_env!(
     }
 );
 
+suite_env!(
+    ant,
+    AntTask,
+    Facts {
+        traces: ("ant", 5),
+        obs_dim: 27,
+        action_bound: 1.0,
+        max_episode_steps: 1000,
+        frame_skip: 5,
+        timestep: 0.01,
+        integrator: MjtIntegrator::mjINT_RK4,
+        init_qpos: then_zeros(&[0.0, 0.0, 0.75, 1.0], 11),
+        reset_qpos: None,
+        reset_noise: [uniform(15, 0.1), normal(14, 0.1)].concat(),
+    }
+);
+
 #[test]
 fn walker2d_resets_as_gymnasium() {
     let mut env = MujocoEnv::<Walker2dTask>::new(&model());
     let init = then_zeros(&[0.0, 1.25], 16);
     assert_reset_distribution(&mut env, &init, &uniform(18, 5e-3), RESETS);
+}
+
+/// Bad input as for Walker2d, on one env of the suite: the action's length and finiteness are
+/// checked before MuJoCo sees it, and the env goes on afterwards.
+#[test]
+fn ant_rejects_bad_actions() {
+    let mut env = MujocoEnv::<AntTask>::new(&model());
+    env.reset(Some(1));
+    let before = env.state();
+    assert_eq!(env.step(&[0.0; 7]), Err(EnvError::ActionDim { expected: 8, got: 7 }));
+    assert_eq!(env.step(&[0.0; 9]), Err(EnvError::ActionDim { expected: 8, got: 9 }));
+    let mut action = [0.1; 8];
+    action[5] = f64::NAN;
+    match env.step(&action) {
+        Err(EnvError::NonFiniteAction { index: 5, value }) => assert!(value.is_nan()),
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(env.state(), before, "a rejected action leaves the simulation untouched");
+    assert!(env.step(&[0.1; 8]).is_ok(), "the env goes on after a rejected action");
 }

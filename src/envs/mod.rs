@@ -35,6 +35,8 @@
 //! Without it set (a system-wide MuJoCo found by pkg-config) nothing is passed on.
 
 #[cfg(feature = "mujoco")]
+mod ant;
+#[cfg(feature = "mujoco")]
 mod half_cheetah;
 #[cfg(feature = "mujoco")]
 mod hopper;
@@ -53,6 +55,8 @@ mod vec_env;
 #[cfg(feature = "mujoco")]
 mod walker2d;
 
+#[cfg(feature = "mujoco")]
+pub use ant::{Ant, AntModel, AntTask};
 #[cfg(feature = "mujoco")]
 pub use half_cheetah::{HalfCheetah, HalfCheetahModel, HalfCheetahTask};
 #[cfg(feature = "mujoco")]
@@ -342,6 +346,7 @@ pub const REGISTRY: &[EnvEntry] = &[
         inverted_double_pendulum::InvertedDoublePendulumTask
     ),
     mujoco_entry!("Reacher-v4", reacher::ReacherTask),
+    mujoco_entry!("Ant-v4", ant::AntTask),
 ];
 
 /// `n` default-constructed copies of `E`.
@@ -472,6 +477,7 @@ mod tests {
                 "InvertedPendulum-v4",
                 "InvertedDoublePendulum-v4",
                 "Reacher-v4",
+                "Ant-v4",
             ]
         );
     }
