@@ -7,7 +7,7 @@ mod mujoco_suite;
 
 use cinder::envs::mujoco::{MujocoEnv, MujocoModel, MujocoTask};
 use cinder::envs::{
-    AntTask, Env, EnvError, HalfCheetahTask,
+    AntTask, Env, EnvError, HalfCheetahTask, HumanoidTask,
     InvertedDoublePendulumTask, InvertedPendulumTask, ReacherTask, SwimmerTask, Walker2dTask,
     make_many,
 };
@@ -220,6 +220,23 @@ suite_env!(
         init_qpos: then_zeros(&[0.0, 0.0, 0.75, 1.0], 11),
         reset_qpos: None,
         reset_noise: [uniform(15, 0.1), normal(14, 0.1)].concat(),
+    }
+);
+
+suite_env!(
+    humanoid,
+    HumanoidTask,
+    Facts {
+        traces: ("humanoid", 6),
+        obs_dim: 376,
+        action_bound: 0.4,
+        max_episode_steps: 1000,
+        frame_skip: 5,
+        timestep: 0.003,
+        integrator: MjtIntegrator::mjINT_RK4,
+        init_qpos: then_zeros(&[0.0, 0.0, 1.4, 1.0], 20),
+        reset_qpos: None,
+        reset_noise: uniform(47, 1e-2),
     }
 );
 

@@ -41,6 +41,8 @@ mod half_cheetah;
 #[cfg(feature = "mujoco")]
 mod hopper;
 #[cfg(feature = "mujoco")]
+mod humanoid;
+#[cfg(feature = "mujoco")]
 mod inverted_double_pendulum;
 #[cfg(feature = "mujoco")]
 mod inverted_pendulum;
@@ -61,6 +63,8 @@ pub use ant::{Ant, AntModel, AntTask};
 pub use half_cheetah::{HalfCheetah, HalfCheetahModel, HalfCheetahTask};
 #[cfg(feature = "mujoco")]
 pub use hopper::{Hopper, HopperModel, HopperTask};
+#[cfg(feature = "mujoco")]
+pub use humanoid::{Humanoid, HumanoidModel, HumanoidTask};
 #[cfg(feature = "mujoco")]
 pub use inverted_double_pendulum::{
     InvertedDoublePendulum, InvertedDoublePendulumModel, InvertedDoublePendulumTask,
@@ -347,6 +351,7 @@ pub const REGISTRY: &[EnvEntry] = &[
     ),
     mujoco_entry!("Reacher-v4", reacher::ReacherTask),
     mujoco_entry!("Ant-v4", ant::AntTask),
+    mujoco_entry!("Humanoid-v4", humanoid::HumanoidTask),
 ];
 
 /// `n` default-constructed copies of `E`.
@@ -478,6 +483,7 @@ mod tests {
                 "InvertedDoublePendulum-v4",
                 "Reacher-v4",
                 "Ant-v4",
+                "Humanoid-v4",
             ]
         );
     }
