@@ -7,7 +7,7 @@ mod mujoco_suite;
 
 use cinder::envs::mujoco::{MujocoEnv, MujocoModel, MujocoTask};
 use cinder::envs::{
-    AntTask, Env, EnvError, HalfCheetahTask, HumanoidTask,
+    AntTask, Env, EnvError, HalfCheetahTask, HumanoidStandupTask, HumanoidTask,
     InvertedDoublePendulumTask, InvertedPendulumTask, ReacherTask, SwimmerTask, Walker2dTask,
     make_many,
 };
@@ -240,6 +240,23 @@ suite_env!(
     }
 );
 
+suite_env!(
+    humanoid_standup,
+    HumanoidStandupTask,
+    Facts {
+        traces: ("humanoidstandup", 3),
+        obs_dim: 376,
+        action_bound: 0.4,
+        max_episode_steps: 1000,
+        frame_skip: 5,
+        timestep: 0.003,
+        integrator: MjtIntegrator::mjINT_RK4,
+        init_qpos: then_zeros(&[0.0, 0.0, 0.105, 1.0], 20),
+        reset_qpos: None,
+        reset_noise: uniform(47, 1e-2),
+    }
+);
+
 #[test]
 fn walker2d_resets_as_gymnasium() {
     let mut env = MujocoEnv::<Walker2dTask>::new(&model());
@@ -264,4 +281,14 @@ fn ant_rejects_bad_actions() {
     }
     assert_eq!(env.state(), before, "a rejected action leaves the simulation untouched");
     assert!(env.step(&[0.1; 8]).is_ok(), "the env goes on after a rejected action");
+}
+
+#[test]
+fn unknown_env_ids_list_every_known_id() {
+    let err = make_many("Pusher-v4", 1).err().expect("Pusher-v4 is not in the registry");
+    let message = err.to_string();
+    for entry in cinder::envs::REGISTRY {
+        assert!(message.contains(entry.id), "{} is missing from: {message}", entry.id);
+    }
+    assert_eq!(cinder::envs::REGISTRY.len(), 11, "{message}");
 }

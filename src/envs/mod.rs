@@ -43,6 +43,8 @@ mod hopper;
 #[cfg(feature = "mujoco")]
 mod humanoid;
 #[cfg(feature = "mujoco")]
+mod humanoid_standup;
+#[cfg(feature = "mujoco")]
 mod inverted_double_pendulum;
 #[cfg(feature = "mujoco")]
 mod inverted_pendulum;
@@ -65,6 +67,8 @@ pub use half_cheetah::{HalfCheetah, HalfCheetahModel, HalfCheetahTask};
 pub use hopper::{Hopper, HopperModel, HopperTask};
 #[cfg(feature = "mujoco")]
 pub use humanoid::{Humanoid, HumanoidModel, HumanoidTask};
+#[cfg(feature = "mujoco")]
+pub use humanoid_standup::{HumanoidStandup, HumanoidStandupModel, HumanoidStandupTask};
 #[cfg(feature = "mujoco")]
 pub use inverted_double_pendulum::{
     InvertedDoublePendulum, InvertedDoublePendulumModel, InvertedDoublePendulumTask,
@@ -352,6 +356,7 @@ pub const REGISTRY: &[EnvEntry] = &[
     mujoco_entry!("Reacher-v4", reacher::ReacherTask),
     mujoco_entry!("Ant-v4", ant::AntTask),
     mujoco_entry!("Humanoid-v4", humanoid::HumanoidTask),
+    mujoco_entry!("HumanoidStandup-v4", humanoid_standup::HumanoidStandupTask),
 ];
 
 /// `n` default-constructed copies of `E`.
@@ -484,6 +489,7 @@ mod tests {
                 "Reacher-v4",
                 "Ant-v4",
                 "Humanoid-v4",
+                "HumanoidStandup-v4",
             ]
         );
     }
