@@ -76,9 +76,13 @@ struct BenchArgs {
 
 #[derive(Debug, Subcommand)]
 enum BenchWhat {
-    /// MuJoCo `mj_step`, one Walker2d-v4 step, and VecEnv throughput on 1 and 2 threads.
+    /// MuJoCo `mj_step`, one env step, and VecEnv throughput on 1 and 2 threads.
     #[cfg(feature = "mujoco")]
-    Env,
+    Env {
+        /// The MuJoCo env to time (a registry id, e.g. Ant-v4).
+        #[arg(long, value_name = "ID", default_value = "Walker2d-v4")]
+        env: String,
+    },
     /// Policy inference and one PPO minibatch update, at Walker2d-v4's sizes.
     Learner {
         /// Repetitions of each measurement (the fastest is reported).
@@ -483,9 +487,9 @@ fn run_export(args: ExportArgs) -> Result<(), String> {
 fn run_bench(args: BenchArgs) -> Result<(), String> {
     match args.what {
         #[cfg(feature = "mujoco")]
-        BenchWhat::Env => {
-            let report = crate::bench::env_bench(&crate::bench::EnvBenchOptions::default())
-                .map_err(|e| e.to_string())?;
+        BenchWhat::Env { env } => {
+            let options = crate::bench::EnvBenchOptions::default();
+            let report = crate::bench::env_bench(&env, &options).map_err(|e| e.to_string())?;
             print!("{report}");
         }
         BenchWhat::Learner { rounds } => {

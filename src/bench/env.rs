@@ -1,9 +1,10 @@
 //! What an environment step costs.
 //!
-//! [`env_bench`] times Walker2d-v4 three ways: a raw `mj_step`, one env step (4 × `mj_step`,
-//! `mj_rnePostConstraint`, reward, observation) and batched steps of a [`VecEnv`] on 1..n
-//! threads. The raw and the env loop follow the same trajectories (same reset states, same
-//! actions), so their ratio is the env's own overhead. Each measurement is split into rounds,
+//! [`env_bench`] times a MuJoCo env (Walker2d-v4 by default, any of [`BENCHED`]) three ways: a
+//! raw `mj_step`, one env step (frame skip × `mj_step`, `mj_rnePostConstraint`, reward,
+//! observation) and batched steps of a [`VecEnv`] on 1..n threads. The raw and the env loop
+//! follow the same trajectories (same reset states, same actions; an untimed copy of the env
+//! tells the raw loop where episodes end), so their ratio is the env's own overhead. Each measurement is split into rounds,
 //! the competing loops alternate round by round, and the fastest round is reported: that is the
 //! cost without interference from other processes, which only ever add time.
 
@@ -15,10 +16,29 @@ use mujoco_rs::prelude::{MjData, MjModel};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use cinder::envs::{Env, EnvError, VecEnv, Walker2d, Walker2dModel};
+use cinder::envs::mujoco::{MujocoEnv, MujocoModel, MujocoTask};
+use cinder::envs::{
+    AntTask, Env, EnvError, HalfCheetahTask, HopperTask, HumanoidStandupTask, HumanoidTask,
+    InvertedDoublePendulumTask, InvertedPendulumTask, ReacherTask, SwimmerTask, VecEnv,
+    Walker2dTask,
+};
 
-/// `mj_step` calls per Walker2d-v4 step.
-const FRAME_SKIP: usize = Walker2d::FRAME_SKIP;
+/// A benchmark of one task.
+type TaskBench = fn(&EnvBenchOptions) -> Result<EnvBenchReport, EnvError>;
+
+/// The envs [`env_bench`] times, by id: every MuJoCo task of the registry.
+pub const BENCHED: &[(&str, TaskBench)] = &[
+    (Walker2dTask::ID, bench_task::<Walker2dTask>),
+    (HopperTask::ID, bench_task::<HopperTask>),
+    (HalfCheetahTask::ID, bench_task::<HalfCheetahTask>),
+    (SwimmerTask::ID, bench_task::<SwimmerTask>),
+    (InvertedPendulumTask::ID, bench_task::<InvertedPendulumTask>),
+    (InvertedDoublePendulumTask::ID, bench_task::<InvertedDoublePendulumTask>),
+    (ReacherTask::ID, bench_task::<ReacherTask>),
+    (AntTask::ID, bench_task::<AntTask>),
+    (HumanoidTask::ID, bench_task::<HumanoidTask>),
+    (HumanoidStandupTask::ID, bench_task::<HumanoidStandupTask>),
+];
 /// Untimed steps before each measurement (caches, CPU clock).
 const WARMUP_STEPS: usize = 200;
 
@@ -70,18 +90,22 @@ pub struct VecEnvThroughput {
 /// What [`env_bench`] measured.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EnvBenchReport {
+    /// The env's id.
+    pub env_id: &'static str,
+    /// `mj_step` calls per env step.
+    pub frame_skip: usize,
     /// Mean wall time of one raw `mj_step`, µs.
     pub mj_step_us: f64,
-    /// Mean wall time of one Walker2d env step, µs.
+    /// Mean wall time of one env step, µs.
     pub env_step_us: f64,
     /// VecEnv throughputs, in the order of the options (env counts outer, threads inner).
     pub vec: Vec<VecEnvThroughput>,
 }
 
 impl EnvBenchReport {
-    /// The env step's cost above its 4 `mj_step` calls, as a fraction of them.
+    /// The env step's cost above its frame skip's `mj_step` calls, as a fraction of them.
     pub fn env_overhead(&self) -> f64 {
-        self.env_step_us / (FRAME_SKIP as f64 * self.mj_step_us) - 1.0
+        self.env_step_us / (self.frame_skip as f64 * self.mj_step_us) - 1.0
     }
 
     /// Throughput with `threads` threads over throughput with one, for `envs` copies.
@@ -98,12 +122,13 @@ impl EnvBenchReport {
 
 impl fmt::Display for EnvBenchReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        writeln!(f, "Walker2d-v4 (MuJoCo 3.17.0)")?;
+        writeln!(f, "{} (MuJoCo 3.17.0)", self.env_id)?;
         writeln!(f, "  raw mj_step   {:8.2} µs", self.mj_step_us)?;
         writeln!(
             f,
-            "  env step      {:8.2} µs  ({FRAME_SKIP} × mj_step {:+.2} %)",
+            "  env step      {:8.2} µs  ({} × mj_step {:+.2} %)",
             self.env_step_us,
+            self.frame_skip,
             100.0 * self.env_overhead()
         )?;
         writeln!(f, "  VecEnv   envs  threads   steps/s  scaling")?;
@@ -119,20 +144,33 @@ impl fmt::Display for EnvBenchReport {
     }
 }
 
-/// Times Walker2d-v4 stepping (model from [`Walker2dModel::load_default`]); see the module doc.
-pub fn env_bench(options: &EnvBenchOptions) -> Result<EnvBenchReport, EnvError> {
-    let model = Walker2dModel::load_default()?;
+/// Times the stepping of the env `env_id` (one of [`BENCHED`], its model from
+/// [`MujocoModel::load_default`]); see the module doc.
+pub fn env_bench(env_id: &str, options: &EnvBenchOptions) -> Result<EnvBenchReport, EnvError> {
+    match BENCHED.iter().find(|(id, _)| *id == env_id) {
+        Some((_, bench)) => bench(options),
+        None => Err(EnvError::UnknownEnv {
+            id: env_id.into(),
+            known: BENCHED.iter().map(|(id, _)| *id).collect(),
+        }),
+    }
+}
+
+/// [`env_bench`] of one task.
+fn bench_task<T: MujocoTask>(options: &EnvBenchOptions) -> Result<EnvBenchReport, EnvError> {
+    let model = MujocoModel::<T>::load_default()?;
     let rounds = options.rounds.max(1);
+    let frame_skip = T::FRAME_SKIP;
 
     let mut raw = RawStepper::new(&model, options.seed);
     let mut env = EnvStepper::new(&model, options.seed);
-    raw.run(WARMUP_STEPS);
+    raw.run(WARMUP_STEPS)?;
     env.run(WARMUP_STEPS)?;
     let (mut raw_best, mut env_best) = (f64::INFINITY, f64::INFINITY);
-    let env_steps_per_round = options.mj_steps.div_ceil(FRAME_SKIP).max(1);
+    let env_steps_per_round = options.mj_steps.div_ceil(frame_skip).max(1);
     for _ in 0..rounds {
-        let raw_time = raw.run(env_steps_per_round);
-        raw_best = raw_best.min(raw_time.as_secs_f64() / (env_steps_per_round * FRAME_SKIP) as f64);
+        let raw_time = raw.run(env_steps_per_round)?;
+        raw_best = raw_best.min(raw_time.as_secs_f64() / (env_steps_per_round * frame_skip) as f64);
         let env_time = env.run(options.env_steps.max(1))?;
         env_best = env_best.min(env_time.as_secs_f64() / options.env_steps.max(1) as f64);
     }
@@ -159,58 +197,62 @@ pub fn env_bench(options: &EnvBenchOptions) -> Result<EnvBenchReport, EnvError> 
             });
         }
     }
-    Ok(EnvBenchReport { mj_step_us: raw_best * 1e6, env_step_us: env_best * 1e6, vec })
+    Ok(EnvBenchReport {
+        env_id: T::ID,
+        frame_skip,
+        mj_step_us: raw_best * 1e6,
+        env_step_us: env_best * 1e6,
+        vec,
+    })
 }
 
-/// Uniform random actions in the motors' range.
+/// Uniform random actions in ±1 (MuJoCo clamps them to the motors' range).
 fn random_action(rng: &mut ChaCha8Rng, len: usize) -> Vec<f64> {
     (0..len).map(|_| rng.random_range(-1.0..1.0)).collect()
 }
 
-/// A bare `MjData` stepped 4 × `mj_step` per action, on the trajectories [`EnvStepper`] follows:
-/// a Walker2d with the same seed supplies the reset states, and the actions are the same.
-struct RawStepper {
+/// A bare `MjData` stepped frame skip × `mj_step` per action, on the trajectories
+/// [`EnvStepper`] follows: an untimed env of the same task with the same seed supplies the reset
+/// states and, stepped with the same actions, says where episodes end.
+struct RawStepper<T: MujocoTask> {
     data: MjData<Arc<MjModel>>,
-    resets: Walker2d,
+    shadow: MujocoEnv<T>,
     actions: ChaCha8Rng,
-    episode_steps: usize,
 }
 
-impl RawStepper {
-    fn new(model: &Walker2dModel, seed: u64) -> Self {
-        let mut resets = Walker2d::new(model);
-        resets.reset(Some(seed));
+impl<T: MujocoTask> RawStepper<T> {
+    fn new(model: &MujocoModel<T>, seed: u64) -> Self {
+        let mut shadow = MujocoEnv::new(model);
+        shadow.reset(Some(seed));
         let mut data = MjData::new(model.shared());
-        load_state(&mut data, &resets.state());
-        RawStepper { data, resets, actions: ChaCha8Rng::seed_from_u64(seed), episode_steps: 0 }
+        load_state(&mut data, &shadow.state());
+        RawStepper { data, shadow, actions: ChaCha8Rng::seed_from_u64(seed) }
     }
 
-    /// Wall time of `steps` × (set ctrl, 4 × `mj_step`); episode restarts are not timed.
-    fn run(&mut self, steps: usize) -> Duration {
-        let act_dim = self.resets.spec().act_dim;
-        let max_steps = self.resets.spec().max_episode_steps;
+    /// Wall time of `steps` × (set ctrl, frame skip × `mj_step`); the shadow env and episode
+    /// restarts are not timed.
+    fn run(&mut self, steps: usize) -> Result<Duration, EnvError> {
+        let act_dim = self.shadow.spec().act_dim;
         let mut elapsed = Duration::ZERO;
         for _ in 0..steps {
             let action = random_action(&mut self.actions, act_dim);
             let start = Instant::now();
             self.data.ctrl_mut().copy_from_slice(&action);
-            for _ in 0..FRAME_SKIP {
+            for _ in 0..T::FRAME_SKIP {
                 self.data.step();
             }
             elapsed += start.elapsed();
-            self.episode_steps += 1;
-            // Walker2d-v4's termination and time limit, so that episodes end where the env's do.
-            if !Walker2d::is_healthy(self.data.qpos()) || self.episode_steps == max_steps {
-                self.resets.reset(None);
-                load_state(&mut self.data, &self.resets.state());
-                self.episode_steps = 0;
+            let out = self.shadow.step(&action)?;
+            if out.terminated || out.truncated {
+                self.shadow.reset(None);
+                load_state(&mut self.data, &self.shadow.state());
             }
         }
-        elapsed
+        Ok(elapsed)
     }
 }
 
-/// Puts `data` into the state a Walker2d reset produced: what [`Walker2d`]'s reset does after
+/// Puts `data` into the state an env reset produced: what [`MujocoEnv`]'s reset does after
 /// drawing the noise.
 fn load_state(data: &mut MjData<Arc<MjModel>>, qpos_qvel: &[f64]) {
     let (qpos, qvel) = qpos_qvel.split_at(data.qpos().len());
@@ -220,15 +262,15 @@ fn load_state(data: &mut MjData<Arc<MjModel>>, qpos_qvel: &[f64]) {
     data.forward();
 }
 
-/// One Walker2d stepped with random actions.
-struct EnvStepper {
-    env: Walker2d,
+/// One env stepped with random actions.
+struct EnvStepper<T: MujocoTask> {
+    env: MujocoEnv<T>,
     actions: ChaCha8Rng,
 }
 
-impl EnvStepper {
-    fn new(model: &Walker2dModel, seed: u64) -> Self {
-        let mut env = Walker2d::new(model);
+impl<T: MujocoTask> EnvStepper<T> {
+    fn new(model: &MujocoModel<T>, seed: u64) -> Self {
+        let mut env = MujocoEnv::new(model);
         env.reset(Some(seed));
         EnvStepper { env, actions: ChaCha8Rng::seed_from_u64(seed) }
     }
@@ -250,7 +292,7 @@ impl EnvStepper {
     }
 }
 
-/// A VecEnv of Walker2d copies stepped with random actions (auto-resets timed, as in training).
+/// A VecEnv of env copies stepped with random actions (auto-resets timed, as in training).
 struct VecStepper {
     venv: VecEnv,
     /// Batches of actions drawn up front, so that the timed loop only steps.
@@ -259,13 +301,13 @@ struct VecStepper {
 }
 
 impl VecStepper {
-    fn new(
-        model: &Walker2dModel,
+    fn new<T: MujocoTask>(
+        model: &MujocoModel<T>,
         envs: usize,
         threads: usize,
         seed: u64,
     ) -> Result<Self, EnvError> {
-        let copies = (0..envs).map(|_| Box::new(Walker2d::new(model)) as Box<dyn Env>).collect();
+        let copies = (0..envs).map(|_| Box::new(MujocoEnv::new(model)) as Box<dyn Env>).collect();
         let mut venv = VecEnv::new(copies, threads)?;
         venv.reset(seed)?;
         let mut rng = ChaCha8Rng::seed_from_u64(seed);

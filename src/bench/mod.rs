@@ -1,6 +1,6 @@
 //! Benchmarks behind `cinder bench` (benchmarks, not tests: they time, they assert nothing).
 //!
-//! - [`env_bench`]: what a Walker2d-v4 step costs, raw and vectorised.
+//! - [`env_bench`]: what a MuJoCo env's step costs (Walker2d-v4 by default), raw and vectorised.
 //! - [`learner_bench`]: what policy inference and one PPO minibatch update cost.
 //! - [`train_bench`]: a fixed-size end-to-end training run, with its time breakdown.
 

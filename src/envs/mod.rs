@@ -8,7 +8,9 @@
 //!
 //! # Cargo features
 //!
-//! The MuJoCo envs (Walker2d-v4 and Hopper-v4, on the [`mujoco`] core) need the `mujoco` feature, on by
+//! The MuJoCo envs, Gymnasium 1.1.1's v4 suite on the [`mujoco`] core — Walker2d-v4, Hopper-v4,
+//! HalfCheetah-v4, Swimmer-v4, InvertedPendulum-v4, InvertedDoublePendulum-v4, Reacher-v4,
+//! Ant-v4, Humanoid-v4 and HumanoidStandup-v4 — need the `mujoco` feature, on by
 //! default. It links MuJoCo 3.17.0 through mujoco-rs, whose build script finds the library in
 //! `MUJOCO_DYNAMIC_LINK_DIR` (`scripts/setup_mujoco.sh` installs it into `.mujoco/lib` of this
 //! crate, and this crate's `.cargo/config.toml` points there for builds inside it). With
