@@ -698,11 +698,12 @@ mod tests {
         // Below 8 values: left to right.
         let few = [1e16, 1.0, -1e16, 1.0];
         assert_eq!(pairwise_sum(&few), ((1e16 + 1.0) - 1e16) + 1.0);
-        // 8 values: a tree, which here keeps the small terms that left to right loses.
+        // 8 values: a tree, which here rounds otherwise than left to right.
         let eight = [1e16, 1.0, 1.0, 1.0, -1e16, 1.0, 1.0, 1.0];
         let sequential = eight.iter().fold(0.0, |s, v| s + v);
-        assert_eq!(pairwise_sum(&eight), 6.0);
-        assert_ne!(pairwise_sum(&eight), sequential);
+        let tree = ((1e16 + 1.0) + (1.0 + 1.0)) + ((-1e16 + 1.0) + (1.0 + 1.0));
+        assert_eq!(pairwise_sum(&eight), tree);
+        assert_ne!(tree, sequential);
         // 17 values: 8 interleaved partial sums (the 9th value joins the 1st), then the leftover.
         let mut seventeen = [0.0; 17];
         seventeen[0] = 1e16;
