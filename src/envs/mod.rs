@@ -8,7 +8,9 @@
 //!
 //! # Cargo features
 //!
-//! The MuJoCo envs (Walker2d-v4 and Hopper-v4, on the [`mujoco`] core) need the `mujoco` feature, on by
+//! The MuJoCo envs, Gymnasium 1.1.1's v4 suite on the [`mujoco`] core — Walker2d-v4, Hopper-v4,
+//! HalfCheetah-v4, Swimmer-v4, InvertedPendulum-v4, InvertedDoublePendulum-v4, Reacher-v4,
+//! Ant-v4, Humanoid-v4 and HumanoidStandup-v4 — need the `mujoco` feature, on by
 //! default. It links MuJoCo 3.17.0 through mujoco-rs, whose build script finds the library in
 //! `MUJOCO_DYNAMIC_LINK_DIR` (`scripts/setup_mujoco.sh` installs it into `.mujoco/lib` of this
 //! crate, and this crate's `.cargo/config.toml` points there for builds inside it). With
@@ -35,17 +37,51 @@
 //! Without it set (a system-wide MuJoCo found by pkg-config) nothing is passed on.
 
 #[cfg(feature = "mujoco")]
+mod ant;
+#[cfg(feature = "mujoco")]
+mod half_cheetah;
+#[cfg(feature = "mujoco")]
 mod hopper;
+#[cfg(feature = "mujoco")]
+mod humanoid;
+#[cfg(feature = "mujoco")]
+mod humanoid_standup;
+#[cfg(feature = "mujoco")]
+mod inverted_double_pendulum;
+#[cfg(feature = "mujoco")]
+mod inverted_pendulum;
 #[cfg(feature = "mujoco")]
 pub mod mujoco;
 mod pendulum;
+#[cfg(feature = "mujoco")]
+mod reacher;
+#[cfg(feature = "mujoco")]
+mod swimmer;
 mod vec_env;
 #[cfg(feature = "mujoco")]
 mod walker2d;
 
 #[cfg(feature = "mujoco")]
+pub use ant::{Ant, AntModel, AntTask};
+#[cfg(feature = "mujoco")]
+pub use half_cheetah::{HalfCheetah, HalfCheetahModel, HalfCheetahTask};
+#[cfg(feature = "mujoco")]
 pub use hopper::{Hopper, HopperModel, HopperTask};
+#[cfg(feature = "mujoco")]
+pub use humanoid::{Humanoid, HumanoidModel, HumanoidTask};
+#[cfg(feature = "mujoco")]
+pub use humanoid_standup::{HumanoidStandup, HumanoidStandupModel, HumanoidStandupTask};
+#[cfg(feature = "mujoco")]
+pub use inverted_double_pendulum::{
+    InvertedDoublePendulum, InvertedDoublePendulumModel, InvertedDoublePendulumTask,
+};
+#[cfg(feature = "mujoco")]
+pub use inverted_pendulum::{InvertedPendulum, InvertedPendulumModel, InvertedPendulumTask};
 pub use pendulum::Pendulum;
+#[cfg(feature = "mujoco")]
+pub use reacher::{Reacher, ReacherModel, ReacherTask};
+#[cfg(feature = "mujoco")]
+pub use swimmer::{Swimmer, SwimmerModel, SwimmerTask};
 pub use vec_env::{EpisodeEnd, SlotSnapshot, VecEnv, VecStep};
 #[cfg(feature = "mujoco")]
 pub use walker2d::{Walker2d, Walker2dModel, Walker2dTask};
@@ -312,6 +348,17 @@ pub const REGISTRY: &[EnvEntry] = &[
     EnvEntry { id: "Pendulum-v1", build: EnvBuild::Ready(make_defaults::<Pendulum>) },
     mujoco_entry!("Walker2d-v4", walker2d::Walker2dTask),
     mujoco_entry!("Hopper-v4", hopper::HopperTask),
+    mujoco_entry!("HalfCheetah-v4", half_cheetah::HalfCheetahTask),
+    mujoco_entry!("Swimmer-v4", swimmer::SwimmerTask),
+    mujoco_entry!("InvertedPendulum-v4", inverted_pendulum::InvertedPendulumTask),
+    mujoco_entry!(
+        "InvertedDoublePendulum-v4",
+        inverted_double_pendulum::InvertedDoublePendulumTask
+    ),
+    mujoco_entry!("Reacher-v4", reacher::ReacherTask),
+    mujoco_entry!("Ant-v4", ant::AntTask),
+    mujoco_entry!("Humanoid-v4", humanoid::HumanoidTask),
+    mujoco_entry!("HumanoidStandup-v4", humanoid_standup::HumanoidStandupTask),
 ];
 
 /// `n` default-constructed copies of `E`.
@@ -431,7 +478,22 @@ mod tests {
     #[cfg(feature = "mujoco")]
     #[test]
     fn mujoco_envs_are_known_with_the_feature() {
-        assert_eq!(env_ids(), ["Pendulum-v1", "Walker2d-v4", "Hopper-v4"]);
+        assert_eq!(
+            env_ids(),
+            [
+                "Pendulum-v1",
+                "Walker2d-v4",
+                "Hopper-v4",
+                "HalfCheetah-v4",
+                "Swimmer-v4",
+                "InvertedPendulum-v4",
+                "InvertedDoublePendulum-v4",
+                "Reacher-v4",
+                "Ant-v4",
+                "Humanoid-v4",
+                "HumanoidStandup-v4",
+            ]
+        );
     }
 
     #[cfg(not(feature = "mujoco"))]
