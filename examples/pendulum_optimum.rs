@@ -17,6 +17,7 @@
 
 use cinder::envs::{Env, Pendulum};
 use cinder::seeding::{Stream, derive_seed, stream_seed};
+use cinder::yardstick::{Yardstick, YardstickEpisode, YardstickSet};
 use clap::Parser;
 
 // Pendulum-v1's constants (Gymnasium 1.1.1, `classic_control/pendulum.py`). The dynamics are
@@ -192,14 +193,58 @@ fn score_on_env(seed: u64, actions: &[f64]) -> f64 {
     actions.iter().map(|&u| env.step(&[u]).expect("a valid action").reward).sum()
 }
 
+/// One solved episode: its start, the best action sequence found and its return.
+struct Solved {
+    start_obs: Vec<f64>,
+    th0: f64,
+    w0: f64,
+    actions: Vec<f64>,
+    optimum: f64,
+}
+
+/// Below this |θ| (rad) the pendulum counts as up, for [`swings`].
+const TOP: f64 = 0.25;
+
+/// The number of swings the optimal trajectory makes before the pendulum is first up
+/// (|θ| < [`TOP`]): the times it passes through the bottom (θ = ±π) before then; `None` if
+/// it never gets up in the episode.
+fn swings(th0: f64, w0: f64, actions: &[f64]) -> Option<usize> {
+    let (mut th, mut w) = (th0, w0);
+    let mut passes = 0;
+    for &u in actions {
+        if angle_normalize(th).abs() < TOP {
+            return Some(passes);
+        }
+        let (th2, w2) = next_state(th, w, u);
+        // A step moves θ by at most 8 · 0.05 = 0.4, so a jump of the normalised angle by
+        // more than π is a pass through ±π.
+        if (angle_normalize(th2) - angle_normalize(th)).abs() > std::f64::consts::PI {
+            passes += 1;
+        }
+        (th, w) = (th2, w2);
+    }
+    (angle_normalize(th).abs() < TOP).then_some(passes)
+}
+
+/// The kind label of an episode from its number of swings.
+fn kind(swings: Option<usize>) -> String {
+    match swings {
+        Some(0) => "0 near the top".into(),
+        Some(1) => "1 one swing".into(),
+        Some(2) => "2 two swings".into(),
+        Some(n) => format!("{n} swings"),
+        None => "never up".into(),
+    }
+}
+
 /// The best return found for each of the `episodes` episodes reset from `set_seed` (as
 /// `cinder eval --seed set_seed --episodes episodes` plays them).
-fn set_optimum(tables: &[ValueTables], set_seed: u64, episodes: usize) -> Vec<f64> {
-    let mut returns = Vec::with_capacity(episodes);
+fn set_optimum(tables: &[ValueTables], set_seed: u64, episodes: usize) -> Vec<Solved> {
+    let mut solved = Vec::with_capacity(episodes);
     for i in 0..episodes {
         let seed = derive_seed(set_seed, i as u64);
         let mut env = Pendulum::new();
-        env.reset(Some(seed));
+        let start_obs = env.reset(Some(seed));
         let (th0, w0) = (env.state()[0], env.state()[1]);
         let best = tables
             .iter()
@@ -209,9 +254,33 @@ fn set_optimum(tables: &[ValueTables], set_seed: u64, episodes: usize) -> Vec<f6
             .unwrap();
         let on_env = score_on_env(seed, &best.1);
         assert!((on_env - best.0).abs() < 1e-6, "env {on_env} vs model {}", best.0);
-        returns.push(on_env);
+        solved.push(Solved { start_obs, th0, w0, actions: best.1, optimum: on_env });
     }
-    returns
+    solved
+}
+
+fn returns(solved: &[Solved]) -> Vec<f64> {
+    solved.iter().map(|s| s.optimum).collect()
+}
+
+/// The yardstick entry of a solved set.
+fn yardstick_set(label: String, seed: u64, solved: &[Solved]) -> YardstickSet {
+    let per_episode: Vec<YardstickEpisode> = solved
+        .iter()
+        .map(|s| YardstickEpisode {
+            start_obs: s.start_obs.clone(),
+            start_state: vec![s.th0, s.w0],
+            optimum: s.optimum,
+            kind: kind(swings(s.th0, s.w0, &s.actions)),
+        })
+        .collect();
+    YardstickSet {
+        label,
+        seed,
+        episodes: solved.len(),
+        optimum_mean: mean(&returns(solved)),
+        per_episode,
+    }
 }
 
 fn mean(x: &[f64]) -> f64 {
@@ -233,6 +302,22 @@ impl std::str::FromStr for Grid {
     }
 }
 
+/// An evaluation set `SEED:EPISODES`, as `cinder eval --seed SEED --episodes EPISODES`.
+#[derive(Debug, Clone, Copy)]
+struct EvalSet(u64, usize);
+
+impl std::str::FromStr for EvalSet {
+    type Err = String;
+
+    fn from_str(text: &str) -> Result<EvalSet, String> {
+        let parsed = text.split_once(':').map(|(a, b)| (a.parse(), b.parse()));
+        match parsed {
+            Some((Ok(seed), Ok(n))) if n >= 1 => Ok(EvalSet(seed, n)),
+            _ => Err(format!("`{text}` is not a set such as 777:100 (seed:episodes)")),
+        }
+    }
+}
+
 /// The best return optimal control finds on Pendulum-v1 evaluation episodes.
 #[derive(Debug, Parser)]
 struct Args {
@@ -247,10 +332,47 @@ struct Args {
     /// Episodes per set, as `cinder eval --episodes`.
     #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u64).range(1..))]
     episodes: u64,
+    /// Also solve these sets (`SEED:EPISODES`, comma-separated), e.g. `777:100`.
+    #[arg(long, value_delimiter = ',', value_name = "SEED:N")]
+    with_set: Vec<EvalSet>,
     /// DP grids; the best refined rollout over all of them is kept (their interpolation
     /// errors differ).
     #[arg(long, value_delimiter = ',', default_value = "360x361x41,512x513x41")]
     grids: Vec<Grid>,
+    /// Write the per-episode optima of the run seeds' sets and the `--with-set` sets (or of
+    /// `--seed`'s set) to this JSON file, a yardstick for `cinder eval --yardstick`.
+    #[arg(long, value_name = "FILE")]
+    out: Option<std::path::PathBuf>,
+}
+
+const KINDS: &str = "swings of the optimal trajectory before the pendulum is first up \
+    (|θ| < 0.25 rad): the number of times it passes through the bottom (θ = ±π) before then; \
+    0 = near the top (brought up without passing the bottom), 1 = one swing, 2 = two swings";
+
+fn write_yardstick(path: &std::path::Path, sets: Vec<YardstickSet>) {
+    let command = format!(
+        "cargo run --release --example pendulum_optimum -- {}",
+        std::env::args().skip(1).collect::<Vec<_>>().join(" ")
+    );
+    let file = Yardstick { env: "Pendulum-v1".into(), command, kinds: KINDS.into(), sets };
+    let json = serde_json::to_string_pretty(&file).expect("a yardstick serialises");
+    std::fs::write(path, json + "\n").expect("the --out file is writable");
+    println!("wrote {}", path.display());
+}
+
+fn print_kinds(set: &YardstickSet) {
+    let mut kinds: std::collections::BTreeMap<&str, Vec<f64>> = Default::default();
+    for e in &set.per_episode {
+        kinds.entry(&e.kind).or_default().push(e.optimum);
+    }
+    for (kind, opt) in kinds {
+        let (lo, hi) = opt.iter().fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
+        println!(
+            "  {kind}: {} episodes, optimum mean {:.1} (from {lo:.1} to {hi:.1})",
+            opt.len(),
+            mean(&opt)
+        );
+    }
 }
 
 fn main() {
@@ -259,25 +381,52 @@ fn main() {
     let run_seeds = if args.run_seeds.is_empty() { (0..5).collect() } else { args.run_seeds };
     let tables: Vec<ValueTables> =
         args.grids.iter().map(|&Grid(a, b, c)| ValueTables::solve(a, b, c)).collect();
+    let mut out_sets = Vec::new();
     if let Some(seed) = args.seed {
-        let opt = set_optimum(&tables, seed, episodes);
+        let solved = set_optimum(&tables, seed, episodes);
         println!(
             "episodes of `cinder eval --seed {seed} --episodes {episodes}`: best return found, mean {:.2}",
-            mean(&opt)
+            mean(&returns(&solved))
         );
+        let each: Vec<String> = solved.iter().map(|s| format!("{:.2}", s.optimum)).collect();
+        println!("per episode: {}", each.join(" "));
+        out_sets.push(yardstick_set(format!("cinder eval --seed {seed}"), seed, &solved));
+        print_kinds(&out_sets[0]);
+        if let Some(path) = &args.out {
+            write_yardstick(path, out_sets);
+        }
         return;
     }
     println!(
         "evaluation episodes of run seed | best return found: {episodes}-episode mean | per episode"
     );
     for &run_seed in &run_seeds {
-        let opt = set_optimum(&tables, stream_seed(run_seed, Stream::EvalEnvs), episodes);
-        let each: Vec<String> = opt.iter().map(|r| format!("{r:.1}")).collect();
-        println!("{run_seed} | {:.1} | {}", mean(&opt), each.join(" "));
+        let eval_seed = stream_seed(run_seed, Stream::EvalEnvs);
+        let solved = set_optimum(&tables, eval_seed, episodes);
+        let each: Vec<String> = solved.iter().map(|s| format!("{:.1}", s.optimum)).collect();
+        println!("{run_seed} | {:.1} | {}", mean(&returns(&solved)), each.join(" "));
+        let label = format!("evaluation episodes of run seed {run_seed}");
+        out_sets.push(yardstick_set(label, eval_seed, &solved));
+    }
+    for &EvalSet(seed, n) in &args.with_set {
+        let solved = set_optimum(&tables, seed, n);
+        println!("`cinder eval --seed {seed} --episodes {n}` | {:.2}", mean(&returns(&solved)));
+        out_sets.push(yardstick_set(
+            format!("cinder eval --seed {seed} --episodes {n}"),
+            seed,
+            &solved,
+        ));
+        print_kinds(out_sets.last().unwrap());
+    }
+    if let Some(path) = &args.out {
+        write_yardstick(path, out_sets);
     }
     let sets = args.sets;
+    if sets == 0 {
+        return;
+    }
     let mut means: Vec<f64> =
-        (1..=sets).map(|s| mean(&set_optimum(&tables, s, episodes))).collect();
+        (1..=sets).map(|s| mean(&returns(&set_optimum(&tables, s, episodes)))).collect();
     means.sort_by(f64::total_cmp);
     let list: Vec<String> = means.iter().map(|m| format!("{m:.0}")).collect();
     let at_least = means.iter().filter(|&&m| m >= -150.0).count();

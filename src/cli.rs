@@ -11,9 +11,11 @@ use crate::plot::learning_curves;
 use crate::report::{RunGroup, Skipped, common_target, find_runs, group_runs};
 use cinder::checkpoint::Checkpoint;
 use cinder::config::Config;
+use cinder::envs::VecEnv;
 use cinder::eval::EvalResult;
 use cinder::policy::Policy;
 use cinder::train::{TrainError, TrainOptions, build_venv, eval_seed, train};
+use cinder::yardstick::{Yardstick, YardstickSet};
 
 /// On-policy deep RL (A2C, PPO) in Rust: train, evaluate and benchmark agents.
 #[derive(Debug, Parser)]
@@ -190,6 +192,11 @@ struct EvalArgs {
     /// the same start states).
     #[arg(long, value_name = "N")]
     episodes_of_run_seed: Option<u64>,
+    /// Print the regret against this yardstick file (best known return per episode, such as
+    /// data/pendulum_yardstick.json) per episode and by kind of start; it must hold the
+    /// evaluation's set (same seed and episode count).
+    #[arg(long, value_name = "FILE")]
+    yardstick: Option<PathBuf>,
     /// Print the result as JSON.
     #[arg(long)]
     json: bool,
@@ -357,7 +364,15 @@ fn run_eval(args: EvalArgs) -> Result<(), String> {
     let mut venv = build_venv(config, episodes).map_err(|e| e.to_string())?;
     let spec = venv.spec().clone();
     let seed = chosen_eval_seed(config, args.seed, args.episodes_of_run_seed);
+    let set = match &args.yardstick {
+        Some(path) => Some(yardstick_set(path, &mut venv, seed, episodes)?),
+        None => None,
+    };
     let result = policy.evaluate(&mut venv, seed).map_err(|e| e.to_string())?;
+    let regret = match &set {
+        Some(set) => Some(set.regret(&result).map_err(|e| e.to_string())?),
+        None => None,
+    };
     if args.json {
         let json = serde_json::json!({
             "checkpoint": args.checkpoint.display().to_string(),
@@ -370,12 +385,35 @@ fn run_eval(args: EvalArgs) -> Result<(), String> {
             "return_std": result.std(),
             "returns": result.returns,
             "lengths": result.lengths,
+            "regret_mean": regret.as_ref().map(|r| r.mean()),
+            "regret": regret,
         });
         println!("{json}");
     } else {
         println!("{}", eval_line(&args.checkpoint, &ckpt, &result, seed));
+        if let Some(regret) = regret {
+            print!("{}", regret.render());
+        }
     }
     Ok(())
+}
+
+/// The set of the yardstick file at `path` that `venv` plays with `seed`, checked against
+/// the env's start observations.
+fn yardstick_set(
+    path: &Path,
+    venv: &mut VecEnv,
+    seed: u64,
+    episodes: usize,
+) -> Result<YardstickSet, String> {
+    let file = Yardstick::load(path).map_err(|e| e.to_string())?;
+    let set = file
+        .set_for(&venv.spec().id, seed, episodes)
+        .map_err(|e| format!("{}: {e}", path.display()))?
+        .clone();
+    let obs = venv.reset(seed).map_err(|e| e.to_string())?;
+    set.check_starts(&obs).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(set)
 }
 
 /// The evaluation seed `--seed` / `--episodes-of-run-seed` choose for a checkpoint of the run

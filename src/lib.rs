@@ -88,6 +88,7 @@ pub mod normalize;
 pub mod policy;
 pub mod seeding;
 pub mod train;
+pub mod yardstick;
 
 mod buffer;
 mod checks;

@@ -49,6 +49,9 @@ pub struct A2CConfig {
     pub max_grad_norm: Option<f64>,
     /// Use n-step returns to the rollout's end instead of the one-step TD error.
     pub n_step_returns: bool,
+    /// GAE λ for the advantages and value targets, overriding `n_step_returns` (which is
+    /// λ = 1, else λ = 0) when set.
+    pub gae_lambda: Option<f64>,
     /// Standardise the advantages of each batch (Stable-Baselines3's `normalize_advantage`).
     pub normalize_advantage: bool,
 }
@@ -68,6 +71,7 @@ impl Default for A2CConfig {
             ent_coef: 0.0,
             max_grad_norm: Some(0.5),
             n_step_returns: false,
+            gae_lambda: None,
             normalize_advantage: false,
         }
     }
@@ -101,6 +105,9 @@ impl AlgoConfig for A2CConfig {
             self.max_grad_norm,
         );
         checks.check(self.optimizer_eps > 0.0, "optimizer_eps", self.optimizer_eps, "> 0");
+        if let Some(l) = self.gae_lambda {
+            checks.check((0.0..=1.0).contains(&l), "gae_lambda", l, "[0, 1]");
+        }
     }
 }
 
@@ -163,9 +170,9 @@ impl CoreAlgorithm for A2CAgent {
     fn learn(&mut self, rollout: &Rollout, progress: f64) -> Result<UpdateStats, AgentError> {
         let c = &self.config;
         // λ = 0: Â_t = δ_t, the TD error; λ = 1: n-step return − V(s_t).
-        let lambda = if c.n_step_returns { 1.0 } else { 0.0 };
+        let lambda = c.gae_lambda.unwrap_or(if c.n_step_returns { 1.0 } else { 0.0 });
         let Advantages { mut advantages, returns } =
-            gae(rollout.gae_input(), c.gamma as f32, lambda);
+            gae(rollout.gae_input(), c.gamma as f32, lambda as f32);
         if c.normalize_advantage {
             standardize(&mut advantages);
         }
