@@ -15,6 +15,30 @@ mkdir -p "$figs"
 # one-axis comparison, so that each point of a comparison has the same seeds.
 base3=("$s/ppo_walker/base/s0" "$s/ppo_walker/base/s1" "$s/ppo_walker/base/s2")
 
+# Per setting: the mean approximate KL and clip fraction over every update of its finished runs
+# (those with a summary.json), and the policy entropy at their end (mean over runs), from
+# train.csv. Arguments: LABEL RUN_DIR... -- LABEL RUN_DIR... --
+diagnostics() {
+    echo "| setting | runs | mean approx KL | mean clip fraction | final entropy |"
+    echo "|---|---:|---:|---:|---:|"
+    while [ $# -gt 0 ]; do
+        local label="$1" files=()
+        shift
+        while [ $# -gt 0 ] && [ "$1" != -- ]; do
+            [ -f "$1/summary.json" ] && files+=("$1/train.csv")
+            shift
+        done
+        shift || true
+        [ ${#files[@]} -gt 0 ] || continue
+        awk -F, -v label="$label" -v n="${#files[@]}" '
+            FNR == 1 { for (i = 1; i <= NF; i++) col[$i] = i; if (NR > 1) ent += last; next }
+            { kl += $col["approx_kl"]; cf += $col["clip_fraction"]; rows++; last = $col["entropy"] }
+            END { ent += last; printf "| %s | %d | %.4f | %.3f | %.2f |\n", label, n, kl / rows, cf / rows, ent / n }
+        ' "${files[@]}"
+    done
+    echo
+}
+
 have() { for d in "$@"; do [ -e "$d" ] || { echo "_(runs missing: $d)_"; echo; return 1; }; done; }
 
 section() { # TITLE FIGURE_STEM PLOT_TITLE [report/plot args...]
@@ -46,10 +70,22 @@ fi
 if have $s/clip "${base3[@]}"; then
     section "Clip range ε on Walker2d-v4" clip_range "Walker2d-v4: PPO clip range ε, 3 seeds" \
         --group-by agent.clip_range $s/clip "${base3[@]}"
+    echo '```'
+    echo "scripts/study_report.sh (diagnostics: train.csv of the same runs)"
+    echo '```'
+    echo
+    clip() { echo "$s/clip/agent.clip_range=$1"/s*; }
+    # shellcheck disable=SC2046
+    diagnostics "ε 0.05" $(clip 0.05) -- "ε 0.1" $(clip 0.1) -- "ε 0.2" "${base3[@]}" -- \
+        "ε 0.3" $(clip 0.3) -- "ε 0.5" $(clip 0.5) -- "no clipping" $(clip inf) --
 fi
 if have $s/ent "${base3[@]}"; then
     section "Entropy coefficient on Walker2d-v4" ent_coef \
         "Walker2d-v4: PPO entropy coefficient, 3 seeds" --group-by agent.ent_coef $s/ent "${base3[@]}"
+    ent() { echo "$s/ent/agent.ent_coef=$1"/s*; }
+    # shellcheck disable=SC2046
+    diagnostics "ent_coef 0" "${base3[@]}" -- "ent_coef 0.001" $(ent 0.001) -- \
+        "ent_coef 0.01" $(ent 0.01) -- "ent_coef 0.05" $(ent 0.05) --
 fi
 if have $s/no_adv_norm $s/no_obs_norm "${base3[@]}"; then
     section "Advantage and observation normalisation off" normalisation \
