@@ -6,7 +6,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::mujoco::{
     MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, XProgress, obs_without_x,
-    step_along_x, sum_of_squares, uniform_noise, x_progress_info,
+    step_along_x, sum_of_squares, uniform_reset, x_progress_info,
 };
 
 const FORWARD_REWARD_WEIGHT: f64 = 1.0;
@@ -60,10 +60,7 @@ impl MujocoTask for HopperTask {
     type Info = XProgress;
 
     fn initial_state(sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
-        // Gymnasium draws all qpos noise first, then all qvel noise.
-        let qpos = uniform_noise(rng, sim.init_qpos(), RESET_NOISE_SCALE);
-        let qvel = uniform_noise(rng, sim.init_qvel(), RESET_NOISE_SCALE);
-        (qpos, qvel)
+        uniform_reset(sim, rng, RESET_NOISE_SCALE)
     }
 
     fn observe(sim: &MujocoSim) -> Vec<f64> {

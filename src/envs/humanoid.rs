@@ -6,7 +6,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::mujoco::{
     MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, XyProgress,
-    obs_state_and_body_dynamics, pairwise_sum, step_in_plane, sum_of_squares, uniform_noise,
+    obs_state_and_body_dynamics, pairwise_sum, step_in_plane, sum_of_squares, uniform_reset,
     xy_progress_info,
 };
 
@@ -60,9 +60,7 @@ impl MujocoTask for HumanoidTask {
     type Info = (XyProgress, f64);
 
     fn initial_state(sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
-        let qpos = uniform_noise(rng, sim.init_qpos(), RESET_NOISE_SCALE);
-        let qvel = uniform_noise(rng, sim.init_qvel(), RESET_NOISE_SCALE);
-        (qpos, qvel)
+        uniform_reset(sim, rng, RESET_NOISE_SCALE)
     }
 
     fn observe(sim: &MujocoSim) -> Vec<f64> {

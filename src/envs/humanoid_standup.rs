@@ -7,7 +7,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::mujoco::{
     MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, obs_state_and_body_dynamics,
-    sum_of_squares, uniform_noise,
+    sum_of_squares, uniform_reset,
 };
 
 const CTRL_COST_WEIGHT: f64 = 0.1;
@@ -48,9 +48,7 @@ impl MujocoTask for HumanoidStandupTask {
     type Info = (f64, f64, f64);
 
     fn initial_state(sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
-        let qpos = uniform_noise(rng, sim.init_qpos(), RESET_NOISE_SCALE);
-        let qvel = uniform_noise(rng, sim.init_qvel(), RESET_NOISE_SCALE);
-        (qpos, qvel)
+        uniform_reset(sim, rng, RESET_NOISE_SCALE)
     }
 
     fn observe(sim: &MujocoSim) -> Vec<f64> {

@@ -3,7 +3,7 @@
 
 use rand_chacha::ChaCha8Rng;
 
-use super::mujoco::{MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, uniform_noise};
+use super::mujoco::{MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, uniform_reset};
 
 /// Reward of every step, the terminating one included.
 const ALIVE_REWARD: f64 = 1.0;
@@ -43,9 +43,7 @@ impl MujocoTask for InvertedPendulumTask {
     type Info = ();
 
     fn initial_state(sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
-        let qpos = uniform_noise(rng, sim.init_qpos(), RESET_NOISE_SCALE);
-        let qvel = uniform_noise(rng, sim.init_qvel(), RESET_NOISE_SCALE);
-        (qpos, qvel)
+        uniform_reset(sim, rng, RESET_NOISE_SCALE)
     }
 
     fn observe(sim: &MujocoSim) -> Vec<f64> {

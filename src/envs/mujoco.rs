@@ -445,6 +445,15 @@ pub fn uniform_noise(rng: &mut ChaCha8Rng, base: &[f64], scale: f64) -> Vec<f64>
     base.iter().map(|b| b + rng.random_range(-scale..scale)).collect()
 }
 
+/// The initial state `init_qpos + U(±scale)`, `init_qvel + U(±scale)` on every entry, all qpos
+/// noise drawn before all qvel noise, as Gymnasium's `reset_model` of Hopper, Walker2d, Swimmer,
+/// InvertedPendulum, Humanoid and HumanoidStandup.
+pub fn uniform_reset(sim: &MujocoSim, rng: &mut ChaCha8Rng, scale: f64) -> (Vec<f64>, Vec<f64>) {
+    let qpos = uniform_noise(rng, sim.init_qpos(), scale);
+    let qvel = uniform_noise(rng, sim.init_qvel(), scale);
+    (qpos, qvel)
+}
+
 /// `base[i] + scale × N(0, 1)` for every entry, drawn in order: Gymnasium's
 /// `base + scale * np_random.standard_normal(len)` (the velocity noise of HalfCheetah, Ant and
 /// InvertedDoublePendulum).
