@@ -230,15 +230,34 @@ pub fn ppo_loss(
             unclipped_loss.max_pair(clipped_loss).mean()
         }
     };
-    let loss = actor_loss.clone() + critic_loss.clone().mul_scalar(c.vf_coef)
-        - entropy.mul_scalar(c.ent_coef);
+    let mut loss = actor_loss.clone() + critic_loss.clone().mul_scalar(c.vf_coef);
+    // Without an entropy bonus the term is left out of the graph, which saves its backward
+    // pass (subtracting 0·H would leave the loss and its gradient unchanged).
+    if c.ent_coef != 0.0 {
+        loss = loss - entropy.mul_scalar(c.ent_coef);
+    }
 
-    // Diagnostics, detached so that they add no graph nodes.
-    let (ratio, log_ratio) = (ratio.detach(), log_ratio.detach());
-    let approx_kl = ((ratio.clone() - 1.0) - log_ratio).mean().into_scalar::<f32>() as f64;
-    let clip_fraction =
-        (ratio - 1.0).abs().greater_elem(c.clip_range).float().mean().into_scalar::<f32>() as f64;
+    let (approx_kl, clip_fraction) = ratio_diagnostics(&to_host(log_ratio), c.clip_range);
     PpoLoss { actor_loss, critic_loss, loss, approx_kl, clip_fraction }
+}
+
+/// Approximate KL (k3: mean of (ρ − 1) − log ρ) and clip fraction (share of |ρ − 1| > ε) of
+/// a minibatch's log-ratios, computed on the host from one read of log ρ rather than as ten
+/// more tensor ops and two reads. The arithmetic is the backend's, step by step (f32, ρ
+/// through the same `exp`, means as a sequential sum divided by n), so the numbers are the
+/// same bits as the tensor version gave.
+fn ratio_diagnostics(log_ratio: &[f32], clip_range: f64) -> (f64, f64) {
+    let n = log_ratio.len() as f32;
+    let eps = clip_range as f32;
+    let ratio = log_ratio.iter().map(|lr| lr.exp());
+    let kl: f32 = ratio.clone().zip(log_ratio).map(|(r, lr)| (r - 1.0) - lr).sum();
+    let clipped: f32 = ratio.map(|r| if (r - 1.0).abs() > eps { 1.0 } else { 0.0 }).sum();
+    ((kl / n) as f64, (clipped / n) as f64)
+}
+
+/// A detached tensor's values on the host.
+fn to_host(t: Tensor<1>) -> Vec<f32> {
+    t.detach().into_data().try_into_vec().expect("f32 tensors")
 }
 
 impl CoreAlgorithm for PPOAgent {
@@ -509,6 +528,20 @@ mod tests {
         let c = PPOConfig { clip_range_vf: Some(0.2), ..c };
         let got = host(loss(&c).critic_loss)[0];
         assert!((got - 4.38 / 3.0).abs() < 1e-5, "clipped value loss {got}");
+    }
+
+    /// The host diagnostics give the bits the tensor ops gave (what `train.csv` logged).
+    #[test]
+    fn ratio_diagnostics_match_the_tensor_version_bit_for_bit() {
+        let device = Device::flex();
+        let log_ratio: Vec<f64> = (0..64).map(|k| 0.3 * (k as f64 * 0.77).sin()).collect();
+        let lr = t(&log_ratio, &device);
+        let ratio = lr.clone().exp();
+        let kl = ((ratio.clone() - 1.0) - lr).mean().into_scalar::<f32>() as f64;
+        let clip = (ratio - 1.0).abs().greater_elem(0.2).float().mean().into_scalar::<f32>() as f64;
+        let host: Vec<f32> = log_ratio.iter().map(|&v| v as f32).collect();
+        let (got_kl, got_clip) = ratio_diagnostics(&host, 0.2);
+        assert_eq!((got_kl.to_bits(), got_clip.to_bits()), (kl.to_bits(), clip.to_bits()));
     }
 
     #[test]
