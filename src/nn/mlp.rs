@@ -32,8 +32,24 @@ impl Activation {
 /// tanhf in f32, see the test). Why: burn-flex evaluates `tanh` element by element through
 /// libm's `tanhf` (a third of a Walker2d training run's time) and `sigmoid` through `expf`; a
 /// PPO minibatch update is about 30 % faster this way (docs/benchmarks.md).
+///
+/// Under autodiff, σ is evaluated once, off the graph: burn's sigmoid would recompute σ from
+/// its input in the backward pass, and σ is the costliest op of the update. The graph instead
+/// sees y + 2·(s·((1 − s)·2·(x − x̄))) with s, y and x̄ = x constants: its value is y exactly
+/// (x − x̄ = 0) and its gradient is the chain rule of 2·σ(2x) − 1 with the same products in the
+/// same order as burn's own backward, so the numbers are unchanged bit for bit (test below).
 pub fn tanh<const D: usize>(x: Tensor<D>) -> Tensor<D> {
-    sigmoid(x.mul_scalar(2.0)).mul_scalar(2.0).sub_scalar(1.0)
+    let value = |x: Tensor<D>| {
+        let s = sigmoid(x.mul_scalar(2.0));
+        (s.clone().mul_scalar(2.0).sub_scalar(1.0), s)
+    };
+    if !x.is_tracked() {
+        return value(x).0;
+    }
+    let x_const = x.clone().inner();
+    let (y, s) = value(x_const.clone());
+    let one_minus_s = s.clone().neg().add_scalar(1.0);
+    (((x - x_const).mul_scalar(2.0) * one_minus_s) * s).mul_scalar(2.0) + y
 }
 
 /// Shape and init of an [`Mlp`].
@@ -145,6 +161,28 @@ impl Mlp {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The value and gradient of [`tanh`] are those of `2·sigmoid(2x) − 1` through burn's own
+    /// autodiff, bit for bit, also inside a network (a matmul between layers).
+    #[test]
+    fn tanh_is_bit_identical_to_the_plain_sigmoid_form() {
+        let device = Device::flex().autodiff();
+        let plain = |x: Tensor<2>| sigmoid(x.mul_scalar(2.0)).mul_scalar(2.0).sub_scalar(1.0);
+        let data: Vec<f32> = (0..256).map(|k| 3.0 * (k as f32 * 0.37).sin()).collect();
+        let w: Vec<f32> = (0..256).map(|k| 0.3 * (k as f32 * 0.11).cos()).collect();
+        let w = Tensor::<2>::from_data(TensorData::new(w, [16, 16]), &device).require_grad();
+        let run = |f: &dyn Fn(Tensor<2>) -> Tensor<2>| {
+            let x = Tensor::<2>::from_data(TensorData::new(data.clone(), [16, 16]), &device)
+                .require_grad();
+            let y = f(f(x.clone()).matmul(w.clone()));
+            let grads = (y.clone() * y.clone()).sum().backward();
+            let bits = |t: Tensor<2>| -> Vec<u32> {
+                t.into_data().to_vec::<f32>().unwrap().iter().map(|v| v.to_bits()).collect()
+            };
+            (bits(y), bits(x.grad(&grads).unwrap()), bits(w.grad(&grads).unwrap()))
+        };
+        assert!(run(&tanh) == run(&plain));
+    }
 
     #[test]
     fn tanh_matches_libm_and_its_derivative() {
