@@ -177,7 +177,7 @@ mod tests {
             let y = f(f(x.clone()).matmul(w.clone()));
             let grads = (y.clone() * y.clone()).sum().backward();
             let bits = |t: Tensor<2>| -> Vec<u32> {
-                t.into_data().to_vec::<f32>().unwrap().iter().map(|v| v.to_bits()).collect()
+                t.into_data().try_into_vec::<f32>().unwrap().iter().map(|v| v.to_bits()).collect()
             };
             (bits(y), bits(x.grad(&grads).unwrap()), bits(w.grad(&grads).unwrap()))
         };
