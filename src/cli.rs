@@ -7,7 +7,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Args, Parser, Subcommand};
 
-use crate::plot::learning_curves;
+use crate::plot::{EVAL_RETURN, learning_curves};
 use crate::report::{RunGroup, Skipped, common_target, find_runs, group_runs};
 use cinder::checkpoint::Checkpoint;
 use cinder::config::Config;
@@ -144,6 +144,14 @@ struct PlotArgs {
     /// agree].
     #[arg(long, value_name = "RETURN", allow_negative_numbers = true)]
     target: Option<f64>,
+    /// Plot this column of the runs' train.csv instead of the evaluation return: entropy,
+    /// approx_kl, clip_fraction, actor_loss, critic_loss, explained_variance, lr, ... (no
+    /// target line unless --target is given).
+    #[arg(long, value_name = "COLUMN")]
+    metric: Option<String>,
+    /// With --metric: average the column over this many consecutive updates.
+    #[arg(long, value_name = "UPDATES", default_value_t = 10, requires = "metric")]
+    window: usize,
 }
 
 #[derive(Debug, Args)]
@@ -492,8 +500,20 @@ fn run_plot(args: PlotArgs) -> Result<(), String> {
         return Err("no finished run to plot".into());
     }
     let out = args.out.ok_or("give --out FILE (.svg or .png)")?;
-    let target = args.target.or_else(|| common_target(&groups));
-    learning_curves(&out, &args.title, &groups, target)?;
+    let (y_label, target) = match &args.metric {
+        Some(column) => {
+            for group in &mut groups {
+                let runs = std::mem::take(&mut group.runs);
+                group.runs = runs
+                    .into_iter()
+                    .map(|r| r.with_train_metric(column, args.window))
+                    .collect::<Result<_, _>>()?;
+            }
+            (format!("{column} (train.csv, mean of {} updates)", args.window), args.target)
+        }
+        None => (EVAL_RETURN.to_string(), args.target.or_else(|| common_target(&groups))),
+    };
+    learning_curves(&out, &args.title, &y_label, &groups, target)?;
     println!("wrote {}", out.display());
     Ok(())
 }

@@ -63,11 +63,16 @@ fn ranges(curves: &[Curve], hline: Option<f64>) -> (f64, (f64, f64)) {
     (x_max, (lo - pad, hi + pad))
 }
 
-/// Draws the groups' learning curves into `out` (`.svg` or `.png`); `hline` draws a dashed
+/// What the y axis of a learning-curve plot shows by default.
+pub const EVAL_RETURN: &str = "evaluation return (deterministic policy, mean of episodes)";
+
+/// Draws the groups' learning curves into `out` (`.svg` or `.png`), with `y_label` on the y
+/// axis (the curves' values: [`EVAL_RETURN`], or a training metric); `hline` draws a dashed
 /// reference (e.g. the target).
 pub fn learning_curves(
     out: &Path,
     title: &str,
+    y_label: &str,
     groups: &[RunGroup],
     hline: Option<f64>,
 ) -> Result<(), String> {
@@ -87,11 +92,13 @@ pub fn learning_curves(
         .collect();
     let fail = |e: String| format!("{}: {e}", out.display());
     match out.extension().and_then(|e| e.to_str()) {
-        Some("svg") => draw(SVGBackend::new(out, SIZE).into_drawing_area(), title, &curves, hline)
-            .map_err(|e| fail(e.to_string())),
+        Some("svg") => {
+            let root = SVGBackend::new(out, SIZE).into_drawing_area();
+            draw(root, title, y_label, &curves, hline).map_err(|e| fail(e.to_string()))
+        }
         Some("png") => {
-            draw(BitMapBackend::new(out, SIZE).into_drawing_area(), title, &curves, hline)
-                .map_err(|e| fail(e.to_string()))
+            let root = BitMapBackend::new(out, SIZE).into_drawing_area();
+            draw(root, title, y_label, &curves, hline).map_err(|e| fail(e.to_string()))
         }
         _ => Err(format!("{}: the plot must be a .svg or .png file", out.display())),
     }
@@ -101,6 +108,7 @@ pub fn learning_curves(
 fn draw<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     title: &str,
+    y_label: &str,
     curves: &[Curve],
     hline: Option<f64>,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
@@ -115,7 +123,7 @@ fn draw<DB: DrawingBackend>(
     chart
         .configure_mesh()
         .x_desc("environment steps")
-        .y_desc("evaluation return (deterministic policy, mean of episodes)")
+        .y_desc(y_label)
         .x_label_formatter(&|v| steps_label(*v))
         .y_label_formatter(&|v| trim(*v))
         .label_style((FONT, 14))

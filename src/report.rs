@@ -101,10 +101,54 @@ impl RunCurve {
         area / span
     }
 
+    /// The run with its evaluations replaced by a training metric: column `column` of its
+    /// `train.csv` (one row per update), averaged over each `window` consecutive updates and
+    /// placed at the last one's env step, so that `aggregate` and the plots treat it as a curve.
+    pub fn with_train_metric(mut self, column: &str, window: usize) -> Result<RunCurve, String> {
+        let path = self.dir.join("train.csv");
+        let text =
+            std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        self.evals = windowed_column(&text, column, window)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        Ok(self)
+    }
+
     /// The run's `train.target_return`, if it has one.
     fn target(&self) -> Option<f64> {
         self.config.get("train.target_return").and_then(|v| v.parse().ok())
     }
+}
+
+/// `(env_steps, mean of column)` over each `window` consecutive rows of a `train.csv` text (a
+/// last, shorter window included). Empty cells (`ep_return` before the first finished episode)
+/// are left out of the means; a window with none is left out.
+fn windowed_column(text: &str, column: &str, window: usize) -> Result<Vec<(u64, f64)>, String> {
+    if window == 0 {
+        return Err("the window must be at least 1 update".into());
+    }
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+    let col = header.iter().position(|c| *c == column).ok_or_else(|| {
+        format!("no column {column:?}; the columns are {}", header[1..].join(", "))
+    })?;
+    let mut rows = Vec::new();
+    for (i, line) in lines.enumerate() {
+        let cells: Vec<&str> = line.split(',').collect();
+        let step = cells[0].parse::<u64>().map_err(|_| format!("line {}: bad env_steps", i + 2))?;
+        let value = match cells.get(col).copied().unwrap_or("") {
+            "" => None,
+            v => Some(v.parse::<f64>().map_err(|_| format!("line {}: bad {column} {v:?}", i + 2))?),
+        };
+        rows.push((step, value));
+    }
+    Ok(rows
+        .chunks(window)
+        .filter_map(|chunk| {
+            let values: Vec<f64> = chunk.iter().filter_map(|r| r.1).collect();
+            let last_step = chunk.last().map(|r| r.0)?;
+            (!values.is_empty()).then(|| (last_step, mean(&values)))
+        })
+        .collect())
 }
 
 /// Reads `path` and parses it with `parse`; the error names the file.
@@ -381,6 +425,17 @@ mod tests {
             wall_s: 0.4,
             config,
         }
+    }
+
+    #[test]
+    fn train_metric_is_averaged_over_windows_of_updates() {
+        let text = "env_steps,wall_s,entropy,ep_return\n10,0.1,1.0,\n20,0.2,3.0,5\n30,0.3,5.0,\n";
+        assert_eq!(windowed_column(text, "entropy", 2).unwrap(), [(20, 2.0), (30, 5.0)]);
+        // Empty cells are left out, and a window of them with them.
+        assert_eq!(windowed_column(text, "ep_return", 1).unwrap(), [(20, 5.0)]);
+        let err = windowed_column(text, "kl", 2).unwrap_err();
+        assert_eq!(err, "no column \"kl\"; the columns are wall_s, entropy, ep_return");
+        assert!(windowed_column(text, "entropy", 0).is_err());
     }
 
     #[test]
