@@ -32,3 +32,21 @@ for env in "${envs[@]}"; do
     echo "![$id: PPO](suite/$env.svg)"
     echo
 done
+
+# The 1M-step training time per env: mean over the seeds of summary.json's wall time and its
+# breakdown (two runs side by side on the two cores, one env thread each).
+echo "### Training time per env (1M env steps, mean over seeds, seconds)"
+echo
+echo "| env | runs | wall | env stepping | inference | updates | evaluation |"
+echo "|---|---:|---:|---:|---:|---:|---:|"
+for env in "${envs[@]}"; do
+    files=(runs/suite/"$env"/*/s*/summary.json)
+    [ -f "${files[0]}" ] || continue
+    awk -v env="$env" '
+        /"env":/ { gsub(/[",]/, "", $2); id = $2 }
+        /"wall_s":/ { w += $2; n++ } /"env_s":/ { e += $2 } /"inference_s":/ { i += $2 }
+        /"update_s":/ { u += $2 } /"eval_s":/ { v += $2 }
+        END { printf "| %s | %d | %.0f | %.0f | %.0f | %.0f | %.0f |\n", id, n, w/n, e/n, i/n, u/n, v/n }
+    ' "${files[@]}"
+done
+echo
