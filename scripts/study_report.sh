@@ -78,6 +78,15 @@ if have $s/clip "${base3[@]}"; then
     # shellcheck disable=SC2046
     diagnostics "ε 0.05" $(clip 0.05) -- "ε 0.1" $(clip 0.1) -- "ε 0.2" "${base3[@]}" -- \
         "ε 0.3" $(clip 0.3) -- "ε 0.5" $(clip 0.5) -- "no clipping" $(clip inf) --
+    # No clipping against ε = 0.2 alone: its return and its KL, which dwarfs every ε's.
+    inf_and_base=("$s/clip/agent.clip_range=inf" "${base3[@]}")
+    for ext in svg png; do
+        "$cinder" plot --group-by agent.clip_range "${inf_and_base[@]}" --out "$figs/no_clipping.$ext" \
+            --title "Walker2d-v4: PPO without clipping and with ε 0.2, 3 seeds" >/dev/null
+        "$cinder" plot --group-by agent.clip_range "${inf_and_base[@]}" --metric approx_kl \
+            --window 20 --out "$figs/no_clipping_kl.$ext" \
+            --title "Walker2d-v4: approx KL per update, no clipping and ε 0.2" >/dev/null
+    done
 fi
 if have $s/ent "${base3[@]}"; then
     section "Entropy coefficient on Walker2d-v4" ent_coef \
