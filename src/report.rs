@@ -105,11 +105,8 @@ impl RunCurve {
     /// `train.csv` (one row per update), averaged over each `window` consecutive updates and
     /// placed at the last one's env step, so that `aggregate` and the plots treat it as a curve.
     pub fn with_train_metric(mut self, column: &str, window: usize) -> Result<RunCurve, String> {
-        let path = self.dir.join("train.csv");
-        let text =
-            std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-        self.evals = windowed_column(&text, column, window)
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+        self.evals =
+            read_parsed(&self.dir.join("train.csv"), |t| windowed_column(t, column, window))?;
         Ok(self)
     }
 
