@@ -85,6 +85,7 @@ pub mod gae;
 pub mod logger;
 pub mod nn;
 pub mod normalize;
+pub mod optim;
 pub mod policy;
 pub mod seeding;
 pub mod train;

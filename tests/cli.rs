@@ -117,7 +117,7 @@ fn a_run_writes_logs_checkpoints_and_eval_reproduces_them() {
         "summary.json",
         "last/meta.json",
         "best/model.bpk",
-        "checkpoints/step_1000/optimizer.bpk",
+        "checkpoints/step_1000/optimizer.json",
         "checkpoints/step_2000/normalizers.json",
     ] {
         assert!(dir.join(f).exists(), "missing {f}");

@@ -5,8 +5,8 @@
 use std::fmt;
 use std::path::Path;
 
-use burn::module::{Module, ModuleVisitor, Param};
-use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer, RmsPropConfig};
+use burn::module::Module;
+use burn::optim::GradientsParams;
 use burn::store::ModuleRecord;
 use burn::tensor::{Device, Tensor, TensorData};
 use rand::SeedableRng;
@@ -16,7 +16,8 @@ use serde::{Deserialize, Serialize};
 use super::{AgentError, PolicyStep};
 use crate::checks::Checks;
 use crate::envs::EnvSpec;
-use crate::nn::{ActorCritic, DiagGaussian, NetConfig};
+use crate::nn::{ActorCritic, DiagGaussian, HostActorCritic, NetConfig};
+use crate::optim::{FusedOptimizer, Rule};
 
 /// Which optimiser updates the networks.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -42,11 +43,10 @@ pub struct OptimizerSettings {
 /// The actor-critic networks on an autodiff device, their optimiser, and the policy RNG.
 pub struct AgentCore {
     model: ActorCritic,
-    /// A copy without autodiff for rollouts and evaluation, refreshed after each update.
-    inference: ActorCritic,
-    log_std: Vec<f32>,
-    optimizer: ModuleOptimizer,
-    settings: OptimizerSettings,
+    /// A host copy for rollouts and evaluation, refreshed after each update.
+    inference: HostActorCritic,
+    optimizer: FusedOptimizer,
+    max_grad_norm: Option<f64>,
     rng: ChaCha8Rng,
     obs_dim: usize,
     act_dim: usize,
@@ -75,22 +75,16 @@ impl AgentCore {
         let device = training_device();
         let mut init_rng = ChaCha8Rng::seed_from_u64(init_seed);
         let model = ActorCritic::new(spec, net, &device, &mut init_rng);
-        let optimizer = match settings.kind {
-            OptimizerKind::Adam => AdamConfig::new().with_epsilon(settings.eps as f32).init(),
-            OptimizerKind::Rmsprop => RmsPropConfig::new()
-                .with_alpha(0.99)
-                .with_momentum(0.0)
-                .with_epsilon(settings.eps as f32)
-                .init(),
+        let rule = match settings.kind {
+            OptimizerKind::Adam => Rule::Adam,
+            OptimizerKind::Rmsprop => Rule::Rmsprop,
         };
-        let inference = model.valid();
-        let log_std = inference.log_std_host();
+        let inference = HostActorCritic::from_model(&model);
         AgentCore {
             model,
             inference,
-            log_std,
-            optimizer,
-            settings,
+            optimizer: FusedOptimizer::new(rule, settings.eps),
+            max_grad_norm: settings.max_grad_norm,
             rng: ChaCha8Rng::seed_from_u64(policy_seed),
             obs_dim: spec.obs_dim,
             act_dim: spec.act_dim,
@@ -116,12 +110,14 @@ impl AgentCore {
     /// Acts on policy observations `[n, obs_dim]`: samples from π, or its mean if
     /// `deterministic`.
     pub fn act(&mut self, obs: &[f32], deterministic: bool) -> PolicyStep {
-        let (mean, values) = self.inference.infer(obs, self.obs_dim);
+        let mean = self.inference.means(obs);
+        let values = self.inference.values(obs);
+        let log_std = self.inference.log_std();
         let (actions, log_probs) = if deterministic {
-            let lp = DiagGaussian::host_log_prob(&mean, &mean, &self.log_std);
+            let lp = DiagGaussian::host_log_prob(&mean, &mean, log_std);
             (mean, lp)
         } else {
-            DiagGaussian::host_sample(&mean, &self.log_std, &mut self.rng)
+            DiagGaussian::host_sample(&mean, log_std, &mut self.rng)
         };
         debug_assert_eq!(actions.len(), values.len() * self.act_dim);
         PolicyStep { actions, log_probs, values }
@@ -129,7 +125,7 @@ impl AgentCore {
 
     /// V(s) of policy observations `[n, obs_dim]`.
     pub fn values(&self, obs: &[f32]) -> Vec<f32> {
-        self.inference.infer_values(obs, self.obs_dim)
+        self.inference.values(obs)
     }
 
     /// Builds `[rows, width]` tensors on the training device from host rows.
@@ -147,38 +143,26 @@ impl AgentCore {
     /// Backpropagates `loss`, clips the gradient to the global norm, and takes one optimiser
     /// step at learning rate `lr`. Returns the gradient norm before clipping.
     pub fn step(&mut self, loss: Tensor<1>, lr: f64) -> Result<f64, AgentError> {
-        let grads = loss.backward();
-        let mut grads = GradientsParams::from_grads(grads, &self.model);
-        let norm = global_grad_norm(&self.model, &grads);
-        if !norm.is_finite() {
-            return Err(AgentError::NonFinite(format!("gradient norm is {norm}")));
-        }
-        // As torch.nn.utils.clip_grad_norm_: scale all gradients by max / (norm + 1e-6) when
-        // that is below 1.
-        if let Some(max) = self.settings.max_grad_norm
-            && max / (norm + 1e-6) < 1.0
-        {
-            scale_grads(&self.model, &mut grads, max / (norm + 1e-6));
-        }
-        let model = self.model.clone();
-        self.model = self.optimizer.step(lr, model, grads);
-        Ok(norm)
+        let grads = GradientsParams::from_grads(loss.backward(), &self.model);
+        let (model, report) = self
+            .optimizer
+            .step(self.model.clone(), grads, lr, self.max_grad_norm)
+            .map_err(|norm| AgentError::NonFinite(format!("gradient norm is {norm}")))?;
+        self.model = model;
+        Ok(report.grad_norm)
     }
 
     /// Refreshes the inference copy after the updates of one rollout, checking that every
     /// parameter is still finite.
     pub fn sync_inference(&mut self) -> Result<(), AgentError> {
-        self.inference = self.model.valid();
-        self.log_std = self.inference.log_std_host();
-        let mut check = FiniteCheck { bad: None };
-        self.inference.visit(&mut check);
-        match check.bad {
+        self.inference = HostActorCritic::from_model(&self.model);
+        match self.inference.first_non_finite() {
             Some(what) => Err(AgentError::NonFinite(what)),
             None => Ok(()),
         }
     }
 
-    /// Writes weights (`model.bpk`), optimiser state (`optimizer.bpk`) and the sampling RNG
+    /// Writes weights (`model.bpk`), optimiser state (`optimizer.json`) and the sampling RNG
     /// (`rng.json`) into `dir`.
     pub fn save(&self, dir: &Path) -> Result<(), AgentError> {
         let io = |what: &str, e: &dyn fmt::Display| {
@@ -189,7 +173,7 @@ impl AgentCore {
             .into_record()
             .save(dir.join("model.bpk"))
             .map_err(|e| io("model.bpk", &e))?;
-        self.optimizer.save(dir.join("optimizer.bpk")).map_err(|e| io("optimizer.bpk", &e))?;
+        save_json(dir, OPTIMIZER_FILE, &self.optimizer)?;
         save_json(dir, "rng.json", &self.rng)
     }
 
@@ -199,11 +183,11 @@ impl AgentCore {
             AgentError::Checkpoint(format!("{}: {what}: {e}", dir.display()))
         };
         self.model = load_model(self.model.clone(), dir)?;
-        self.optimizer = self
-            .optimizer
-            .clone()
-            .load(dir.join("optimizer.bpk"))
-            .map_err(|e| bad("optimizer.bpk", &e))?;
+        let optimizer: FusedOptimizer = load_json(dir, OPTIMIZER_FILE)?;
+        if !optimizer.fits(&self.optimizer) {
+            return Err(bad(OPTIMIZER_FILE, &"written by another optimiser (Adam or RMSprop, ε)"));
+        }
+        self.optimizer = optimizer;
         self.rng = load_json(dir, "rng.json")?;
         self.sync_inference()
     }
@@ -232,6 +216,9 @@ fn load_model(model: ActorCritic, dir: &Path) -> Result<ActorCritic, AgentError>
         .try_load_record(record)
         .map_err(|e| bad("model.bpk does not fit this network (architecture differs)", &e))
 }
+
+/// The file of a checkpoint holding the optimiser state.
+pub const OPTIMIZER_FILE: &str = "optimizer.json";
 
 /// Checks shared by both algorithms' configs.
 pub(super) fn check_common(
@@ -305,63 +292,4 @@ pub(super) fn load_json<T: serde::de::DeserializeOwned>(
         .map_err(|e| AgentError::Checkpoint(format!("{}: {e}", path.display())))?;
     serde_json::from_str(&text)
         .map_err(|e| AgentError::Checkpoint(format!("{}: {e}", path.display())))
-}
-
-/// Sums the squared gradients of all parameters.
-struct SumSquares<'a> {
-    grads: &'a GradientsParams,
-    sum: Option<Tensor<1>>,
-}
-
-impl ModuleVisitor for SumSquares<'_> {
-    fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
-        if let Some(grad) = self.grads.get::<D>(param.id) {
-            let sq = grad.square().sum();
-            self.sum = Some(match self.sum.take() {
-                Some(s) => s + sq,
-                None => sq,
-            });
-        }
-    }
-}
-
-/// ‖g‖₂ over all parameters' gradients (one host read).
-fn global_grad_norm(model: &ActorCritic, grads: &GradientsParams) -> f64 {
-    let mut visitor = SumSquares { grads, sum: None };
-    model.visit(&mut visitor);
-    visitor.sum.map_or(0.0, |s| (s.into_scalar::<f32>() as f64).sqrt())
-}
-
-/// Multiplies every gradient by `factor`.
-struct ScaleGrads<'a> {
-    grads: &'a mut GradientsParams,
-    factor: f64,
-}
-
-impl ModuleVisitor for ScaleGrads<'_> {
-    fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
-        if let Some(grad) = self.grads.remove::<D>(param.id) {
-            self.grads.register::<D>(param.id, grad.mul_scalar(self.factor));
-        }
-    }
-}
-
-fn scale_grads(model: &ActorCritic, grads: &mut GradientsParams, factor: f64) {
-    model.visit(&mut ScaleGrads { grads, factor });
-}
-
-/// Finds the first non-finite parameter.
-struct FiniteCheck {
-    bad: Option<String>,
-}
-
-impl ModuleVisitor for FiniteCheck {
-    fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
-        if self.bad.is_none() {
-            let values: Vec<f32> = param.val().into_data().try_into_vec().expect("f32 parameters");
-            if let Some(v) = values.iter().find(|v| !v.is_finite()) {
-                self.bad = Some(format!("a parameter ({:?}) holds {v}", param.id));
-            }
-        }
-    }
 }

@@ -1,5 +1,5 @@
 //! Checkpoints: a folder holding the agent's weights and optimiser state (`model.bpk`,
-//! `optimizer.bpk`, `rng.json`), the normaliser statistics (`normalizers.json`), the run's
+//! `optimizer.json`, `rng.json`), the normaliser statistics (`normalizers.json`), the run's
 //! resolved `config.toml` and `meta.json` (algorithm, env, sizes, step count); `last/` also
 //! holds `resume.json`, the rest of what continuing the run needs (see [`ResumeState`]).
 //! Written into a temporary folder and renamed into place, so a reader never sees half a
@@ -19,8 +19,13 @@ use crate::config::{Config, ConfigError};
 use crate::envs::EnvSpec;
 use crate::normalize::{ObsNormalizer, RewardScaler};
 
-/// Format version of the folder layout.
-pub const FORMAT: u32 = 1;
+/// Format version of the folder layout. Format 1 (before cinder's fused optimiser) held
+/// burn-optim's state in `optimizer.bpk`: its weights still evaluate, render and export, but
+/// training cannot resume from it.
+pub const FORMAT: u32 = 2;
+
+/// The oldest format whose weights and normalisers this cinder reads.
+pub const OLDEST_READABLE_FORMAT: u32 = 1;
 
 /// The file of a checkpoint holding its [`ResumeState`].
 pub const RESUME_FILE: &str = "resume.json";
@@ -254,11 +259,12 @@ impl Checkpoint {
         };
         let meta: CheckpointMeta = serde_json::from_str(&read("meta.json")?)
             .map_err(|e| invalid(&dir.join("meta.json"), e))?;
-        if meta.format != FORMAT {
+        if !(OLDEST_READABLE_FORMAT..=FORMAT).contains(&meta.format) {
             return Err(invalid(
                 dir,
                 format!(
-                    "checkpoint format {} is not supported (this cinder reads {FORMAT})",
+                    "checkpoint format {} is not supported (this cinder reads \
+                     {OLDEST_READABLE_FORMAT} to {FORMAT})",
                     meta.format
                 ),
             ));

@@ -6,7 +6,8 @@ use rand::Rng;
 
 use super::NetConfig;
 use super::gaussian::DiagGaussian;
-use super::mlp::{Mlp, MlpConfig, tanh};
+use super::mlp::{Mlp, MlpConfig};
+use super::tanh::tanh;
 use crate::envs::EnvSpec;
 
 /// π(a|s) = N(μ_θ(s), diag(exp(log_std))²): an MLP for the mean and a learned,
@@ -82,6 +83,11 @@ impl Critic {
     pub fn forward(&self, obs: Tensor<2>) -> Tensor<1> {
         self.value.forward(obs).squeeze_dim::<1>(1)
     }
+
+    /// The value network.
+    pub fn value_network(&self) -> &Mlp {
+        &self.value
+    }
 }
 
 /// The actor and the critic, trained together by one optimiser (so that gradient clipping
@@ -144,33 +150,4 @@ impl ActorCritic {
         let dist = self.actor.forward(obs.clone());
         (dist.log_prob(actions), dist.entropy(), self.critic.forward(obs))
     }
-
-    /// Policy means `[n, act_dim]` and values `[n]` of `obs` (`[n, obs_dim]` row-major) as host
-    /// vectors: one forward of each network, no autodiff (call on a [`Module::valid`] copy).
-    pub fn infer(&self, obs: &[f32], obs_dim: usize) -> (Vec<f32>, Vec<f32>) {
-        let device = self.devices()[0].clone();
-        let n = obs.len() / obs_dim;
-        let x = Tensor::<2>::from_data(TensorData::new(obs.to_vec(), [n, obs_dim]), &device);
-        let mean = self.actor.mean(x.clone());
-        let value = self.critic.forward(x);
-        (to_vec(mean), to_vec(value))
-    }
-
-    /// Values `[n]` of `obs` (`[n, obs_dim]`), no autodiff (call on a [`Module::valid`] copy).
-    pub fn infer_values(&self, obs: &[f32], obs_dim: usize) -> Vec<f32> {
-        let device = self.devices()[0].clone();
-        let n = obs.len() / obs_dim;
-        let x = Tensor::<2>::from_data(TensorData::new(obs.to_vec(), [n, obs_dim]), &device);
-        to_vec(self.critic.forward(x))
-    }
-
-    /// The policy's log-std as a host vector.
-    pub fn log_std_host(&self) -> Vec<f32> {
-        to_vec(self.actor.log_std())
-    }
-}
-
-/// A tensor's values as a host `Vec<f32>`.
-pub fn to_vec<const D: usize>(t: Tensor<D>) -> Vec<f32> {
-    t.into_data().try_into_vec().expect("model tensors are f32")
 }

@@ -2,12 +2,13 @@
 
 use burn::module::{Module, Param};
 use burn::nn::Linear;
-use burn::tensor::activation::{relu, sigmoid};
+use burn::tensor::activation::relu;
 use burn::tensor::{Device, Tensor, TensorData};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
 use super::init::{Init, orthogonal};
+use super::tanh::tanh;
 
 /// Hidden-layer activation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -26,30 +27,6 @@ impl Activation {
             Activation::Relu => relu(x),
         }
     }
-}
-
-/// tanh(x), computed as 2·σ(2x) − 1 (equal in exact arithmetic; within 3e-7 of libm's
-/// tanhf in f32, see the test). Why: burn-flex evaluates `tanh` element by element through
-/// libm's `tanhf` (a third of a Walker2d training run's time) and `sigmoid` through `expf`; a
-/// PPO minibatch update is about 30 % faster this way (docs/benchmarks.md).
-///
-/// Under autodiff, σ is evaluated once, off the graph: burn's sigmoid would recompute σ from
-/// its input in the backward pass, and σ is the costliest op of the update. The graph instead
-/// sees y + 2·(s·((1 − s)·2·(x − x̄))) with s, y and x̄ = x constants: its value is y exactly
-/// (x − x̄ = 0) and its gradient is the chain rule of 2·σ(2x) − 1 with the same products in the
-/// same order as burn's own backward, so the numbers are unchanged bit for bit (test below).
-pub fn tanh<const D: usize>(x: Tensor<D>) -> Tensor<D> {
-    let value = |x: Tensor<D>| {
-        let s = sigmoid(x.mul_scalar(2.0));
-        (s.clone().mul_scalar(2.0).sub_scalar(1.0), s)
-    };
-    if !x.is_tracked() {
-        return value(x).0;
-    }
-    let x_const = x.clone().inner();
-    let (y, s) = value(x_const.clone());
-    let one_minus_s = s.clone().neg().add_scalar(1.0);
-    (((x - x_const).mul_scalar(2.0) * one_minus_s) * s).mul_scalar(2.0) + y
 }
 
 /// Shape and init of an [`Mlp`].
@@ -155,51 +132,5 @@ impl Mlp {
     pub fn forward(&self, x: Tensor<2>) -> Tensor<2> {
         let x = self.hidden.iter().fold(x, |x, layer| self.activation.forward(layer.forward(x)));
         self.output.forward(x)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The value and gradient of [`tanh`] are those of `2·sigmoid(2x) − 1` through burn's own
-    /// autodiff, bit for bit, also inside a network (a matmul between layers).
-    #[test]
-    fn tanh_is_bit_identical_to_the_plain_sigmoid_form() {
-        let device = Device::flex().autodiff();
-        let plain = |x: Tensor<2>| sigmoid(x.mul_scalar(2.0)).mul_scalar(2.0).sub_scalar(1.0);
-        let data: Vec<f32> = (0..256).map(|k| 3.0 * (k as f32 * 0.37).sin()).collect();
-        let w: Vec<f32> = (0..256).map(|k| 0.3 * (k as f32 * 0.11).cos()).collect();
-        let w = Tensor::<2>::from_data(TensorData::new(w, [16, 16]), &device).require_grad();
-        let run = |f: &dyn Fn(Tensor<2>) -> Tensor<2>| {
-            let x = Tensor::<2>::from_data(TensorData::new(data.clone(), [16, 16]), &device)
-                .require_grad();
-            let y = f(f(x.clone()).matmul(w.clone()));
-            let grads = (y.clone() * y.clone()).sum().backward();
-            let bits = |t: Tensor<2>| -> Vec<u32> {
-                t.into_data().try_into_vec::<f32>().unwrap().iter().map(|v| v.to_bits()).collect()
-            };
-            (bits(y), bits(x.grad(&grads).unwrap()), bits(w.grad(&grads).unwrap()))
-        };
-        assert!(run(&tanh) == run(&plain));
-    }
-
-    #[test]
-    fn tanh_matches_libm_and_its_derivative() {
-        let device = Device::flex().autodiff();
-        let xs: Vec<f32> =
-            (-2000..=2000).map(|k| k as f32 * 0.005).chain([1e-6, -30.0, 30.0]).collect();
-        let x =
-            Tensor::<1>::from_data(TensorData::new(xs.clone(), [xs.len()]), &device).require_grad();
-        let y = tanh(x.clone());
-        let grads = y.clone().sum().backward();
-        let dy: Vec<f32> = x.grad(&grads).unwrap().into_data().try_into_vec().unwrap();
-        let y: Vec<f32> = y.into_data().try_into_vec().unwrap();
-        for ((&x, &y), &dy) in xs.iter().zip(&y).zip(&dy) {
-            let exact = (x as f64).tanh();
-            assert!((y as f64 - exact).abs() < 3e-7, "tanh({x}) = {y}, libm {exact}");
-            let slope = 1.0 - exact * exact;
-            assert!((dy as f64 - slope).abs() < 1e-6, "tanh'({x}) = {dy}, exact {slope}");
-        }
     }
 }

@@ -1,19 +1,22 @@
 //! Networks: the MLP, parameter init, the diagonal Gaussian, and the actor and critic modules.
 //!
 //! Every tensor here lives on a burn [`Device`](burn::tensor::Device); training uses the flex
-//! CPU backend under autodiff, inference the same modules without autodiff ([`Module::valid`]).
-//!
-//! [`Module::valid`]: burn::module::Module::valid
+//! CPU backend under autodiff. Rollouts and evaluation act with a host copy of the parameters
+//! ([`HostActorCritic`]).
 
 mod actor_critic;
 mod gaussian;
+mod host;
 mod init;
 mod mlp;
+mod tanh;
 
 pub use actor_critic::{Actor, ActorCritic, Critic};
 pub use gaussian::DiagGaussian;
+pub use host::HostActorCritic;
 pub use init::{Init, orthogonal};
 pub use mlp::{Activation, DenseLayer, Mlp, MlpConfig};
+pub use tanh::{tanh, tanh_f32};
 
 use serde::{Deserialize, Serialize};
 

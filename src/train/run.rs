@@ -401,6 +401,15 @@ fn check_resumable(
     venv: &VecEnv,
 ) -> Result<(), TrainError> {
     let last = checkpoint.dir.display();
+    if checkpoint.meta.format != checkpoint::FORMAT {
+        return Err(TrainError::Resume(format!(
+            "{last} has checkpoint format {}, written by an older cinder whose optimiser state \
+             this one cannot read (format {}): its policy can still be evaluated, rendered and \
+             exported, but training cannot resume from it",
+            checkpoint.meta.format,
+            checkpoint::FORMAT
+        )));
+    }
     let mut trained_with = checkpoint.config.clone();
     trained_with.train.total_steps = config.train.total_steps;
     // Results do not depend on the number of stepping threads (tested), so it may change.

@@ -1,0 +1,169 @@
+//! The actor-critic's forward pass as plain host code: the inference copy rollouts and
+//! evaluation act with.
+//!
+//! Why not the burn module without autodiff: a batch-1 forward of both Walker2d networks
+//! (about 11k multiply-adds) is 8–9 µs through burn-flex, most of it per-op overhead, and a
+//! million-step run makes a million of them; these loops take a fraction of that
+//! (docs/benchmarks.md, issue 12). The numbers agree with the module's forward to f32 rounding
+//! (test below), not bit for bit: the sums run in another order.
+
+use super::actor_critic::ActorCritic;
+use super::mlp::{Activation, DenseLayer};
+use super::tanh::tanh_f32;
+
+/// One MLP on the host: hidden layers with an activation each, then a linear output.
+#[derive(Debug, Clone, PartialEq)]
+struct HostMlp {
+    layers: Vec<DenseLayer>,
+    activation: Activation,
+}
+
+impl HostMlp {
+    /// Outputs `[n, d_out]` of `x` (`[n, d_in]` row-major).
+    fn forward(&self, x: &[f32]) -> Vec<f32> {
+        let last = self.layers.len() - 1;
+        let mut h = x.to_vec();
+        for (k, layer) in self.layers.iter().enumerate() {
+            h = dense(layer, &h);
+            if k < last {
+                match self.activation {
+                    Activation::Tanh => h.iter_mut().for_each(|v| *v = tanh_f32(*v)),
+                    Activation::Relu => h.iter_mut().for_each(|v| *v = v.max(0.0)),
+                }
+            }
+        }
+        h
+    }
+}
+
+/// `x·W + b` for every row of `x`, accumulated as rows of W scaled by x (contiguous in W's
+/// row-major `[d_in, d_out]` layout, so the inner loop vectorises).
+fn dense(layer: &DenseLayer, x: &[f32]) -> Vec<f32> {
+    let n = x.len() / layer.d_in;
+    let mut y: Vec<f32> = layer.bias.iter().copied().cycle().take(n * layer.d_out).collect();
+    for (row, out) in x.chunks_exact(layer.d_in).zip(y.chunks_exact_mut(layer.d_out)) {
+        for (&xi, w_row) in row.iter().zip(layer.weight.chunks_exact(layer.d_out)) {
+            out.iter_mut().zip(w_row).for_each(|(o, &w)| *o += xi * w);
+        }
+    }
+    y
+}
+
+/// The actor's mean network, log-std and mean squash, and the critic, as host data.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HostActorCritic {
+    mean: HostMlp,
+    /// `(centre, half_width)` of the action box if the mean is squashed into it.
+    squash: Option<(Vec<f32>, Vec<f32>)>,
+    log_std: Vec<f32>,
+    value: HostMlp,
+}
+
+impl HostActorCritic {
+    /// A copy of `model`'s current parameters.
+    pub fn from_model(model: &ActorCritic) -> Self {
+        let actor = &model.actor;
+        let mean_net = actor.mean_network();
+        let value_net = model.critic.value_network();
+        HostActorCritic {
+            mean: HostMlp { layers: mean_net.dense_layers(), activation: mean_net.activation() },
+            squash: actor.mean_squash().map(|(c, h)| (c.to_vec(), h.to_vec())),
+            log_std: actor.log_std().into_data().try_into_vec().expect("f32 log-std"),
+            value: HostMlp { layers: value_net.dense_layers(), activation: value_net.activation() },
+        }
+    }
+
+    /// Policy means `[n, act_dim]` of `obs` (`[n, obs_dim]` row-major).
+    pub fn means(&self, obs: &[f32]) -> Vec<f32> {
+        let mut mean = self.mean.forward(obs);
+        if let Some((centre, half_width)) = &self.squash {
+            let act_dim = centre.len();
+            for row in mean.chunks_exact_mut(act_dim) {
+                for ((m, &c), &h) in row.iter_mut().zip(centre).zip(half_width) {
+                    *m = c + h * tanh_f32(*m);
+                }
+            }
+        }
+        mean
+    }
+
+    /// V(s) `[n]` of `obs` (`[n, obs_dim]` row-major).
+    pub fn values(&self, obs: &[f32]) -> Vec<f32> {
+        self.value.forward(obs)
+    }
+
+    /// The policy's log-std, `[act_dim]`.
+    pub fn log_std(&self) -> &[f32] {
+        &self.log_std
+    }
+
+    /// Which parameter, if any, is not finite (a diverged update).
+    pub fn first_non_finite(&self) -> Option<String> {
+        let nets = [("actor", &self.mean), ("critic", &self.value)];
+        for (name, net) in nets {
+            for (k, layer) in net.layers.iter().enumerate() {
+                let bad = layer.weight.iter().chain(&layer.bias).find(|v| !v.is_finite());
+                if let Some(v) = bad {
+                    return Some(format!("a parameter of the {name}'s layer {k} holds {v}"));
+                }
+            }
+        }
+        self.log_std
+            .iter()
+            .find(|v| !v.is_finite())
+            .map(|v| format!("the policy's log-std holds {v}"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::envs::EnvSpec;
+    use crate::nn::NetConfig;
+    use burn::tensor::{Device, Tensor, TensorData};
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    fn spec() -> EnvSpec {
+        let mut spec = crate::envs::make_many("Pendulum-v1", 1).unwrap()[0].spec().clone();
+        spec.obs_dim = 5;
+        spec.act_dim = 2;
+        spec.action_low = vec![-2.0, -0.5];
+        spec.action_high = vec![2.0, 1.5];
+        spec
+    }
+
+    /// The host forward equals the burn module's, to f32 rounding, with and without the mean
+    /// squash and for both activations.
+    #[test]
+    fn host_forward_matches_the_module() {
+        let device = Device::flex();
+        let obs: Vec<f32> = (0..35).map(|k| 1.7 * (k as f32 * 0.61).sin()).collect();
+        for (activation, squash) in
+            [(Activation::Tanh, false), (Activation::Tanh, true), (Activation::Relu, false)]
+        {
+            let config = NetConfig {
+                actor_hidden: vec![16, 8],
+                critic_hidden: vec![12],
+                activation,
+                squash_mean: squash,
+                log_std_init: -0.3,
+                ..NetConfig::default()
+            };
+            let model =
+                ActorCritic::new(&spec(), &config, &device, &mut ChaCha8Rng::seed_from_u64(4));
+            let host = HostActorCritic::from_model(&model);
+            let x = Tensor::<2>::from_data(TensorData::new(obs.clone(), [7, 5]), &device);
+            let mean: Vec<f32> =
+                model.actor.mean(x.clone()).into_data().try_into_vec().unwrap();
+            let value: Vec<f32> = model.critic.forward(x).into_data().try_into_vec().unwrap();
+            let close = |a: &[f32], b: &[f32]| {
+                a.len() == b.len() && a.iter().zip(b).all(|(a, b)| (a - b).abs() < 1e-5)
+            };
+            assert!(close(&host.means(&obs), &mean), "{activation:?} squash {squash}");
+            assert!(close(&host.values(&obs), &value), "{activation:?} squash {squash}");
+            assert_eq!(host.log_std(), &[-0.3, -0.3]);
+            assert_eq!(host.first_non_finite(), None);
+        }
+    }
+}
