@@ -13,6 +13,12 @@ use std::process::ExitCode;
 
 use clap::{CommandFactory, Parser};
 
+/// mimalloc rather than glibc's malloc: the learner's many short-lived tensors made
+/// allocation a quarter of a PPO update's time (docs/benchmarks.md, issue 12). A library user
+/// chooses their own allocator the same way.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn main() -> ExitCode {
     tracing_subscriber::fmt()
         .with_env_filter(

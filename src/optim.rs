@@ -91,11 +91,7 @@ impl FusedOptimizer {
         module.visit(&mut host);
         let params = host.params;
 
-        let sum_sq: f64 = params
-            .iter()
-            .flat_map(|p| &p.grad)
-            .map(|&g| g as f64 * g as f64)
-            .sum();
+        let sum_sq: f64 = params.iter().flat_map(|p| &p.grad).map(|&g| g as f64 * g as f64).sum();
         let grad_norm = sum_sq.sqrt();
         if !grad_norm.is_finite() {
             return Err(grad_norm);
@@ -138,7 +134,8 @@ impl FusedOptimizer {
         let eps = self.eps;
         let (m, v) = (&mut self.first[k], &mut self.second[k]);
         assert_eq!(m.len(), theta.len(), "parameter {k} changed shape");
-        for (((theta, &g), m), v) in theta.iter_mut().zip(grad).zip(m.iter_mut()).zip(v.iter_mut()) {
+        for (((theta, &g), m), v) in theta.iter_mut().zip(grad).zip(m.iter_mut()).zip(v.iter_mut())
+        {
             *m = b1 * *m + (1.0 - b1) * g;
             *v = b2 * *v + (1.0 - b2) * (g * g);
             *theta -= step_size * *m / (v.sqrt() / bias2_sqrt + eps);
@@ -174,7 +171,11 @@ impl ModuleVisitor for HostParams {
     fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
         if let Some(grad) = self.grads.remove::<D>(param.id) {
             let host = |t: Tensor<D>| t.into_data().try_into_vec::<f32>().expect("f32 parameters");
-            self.params.push(HostParam { id: param.id, value: host(param.val()), grad: host(grad) });
+            self.params.push(HostParam {
+                id: param.id,
+                value: host(param.val()),
+                grad: host(grad),
+            });
         }
     }
 }

@@ -438,6 +438,19 @@ fn bad_resumes_are_refused_in_one_line() {
     run(&["train", "--resume", d], "the config differs from");
     std::fs::write(dir.join("config.toml"), text).unwrap();
 
+    // A checkpoint of format 1 (burn-optim's optimiser state in optimizer.bpk) evaluates but
+    // does not resume.
+    let meta_path = dir.join("last/meta.json");
+    let meta = read(&meta_path);
+    std::fs::write(&meta_path, meta.replace("\"format\": 2", "\"format\": 1")).unwrap();
+    std::fs::rename(dir.join("last/optimizer.json"), dir.join("last/optimizer.bpk")).unwrap();
+    run(&["train", "--resume", d], "has checkpoint format 1, written by an older cinder");
+    let last = dir.join("last");
+    let eval = cinder(&["eval", "--checkpoint", last.to_str().unwrap(), "--episodes", "1"]);
+    assert!(eval.status.success(), "{}", String::from_utf8_lossy(&eval.stderr));
+    std::fs::rename(dir.join("last/optimizer.bpk"), dir.join("last/optimizer.json")).unwrap();
+    std::fs::write(&meta_path, meta).unwrap();
+
     std::fs::remove_file(dir.join("last/resume.json")).unwrap();
     run(&["train", "--resume", d], "resume.json: missing");
     std::fs::remove_dir_all(dir.join("last")).unwrap();

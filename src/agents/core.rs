@@ -183,11 +183,24 @@ impl AgentCore {
             AgentError::Checkpoint(format!("{}: {what}: {e}", dir.display()))
         };
         self.model = load_model(self.model.clone(), dir)?;
-        let optimizer: FusedOptimizer = load_json(dir, OPTIMIZER_FILE)?;
-        if !optimizer.fits(&self.optimizer) {
-            return Err(bad(OPTIMIZER_FILE, &"written by another optimiser (Adam or RMSprop, ε)"));
+        if dir.join(OPTIMIZER_FILE).exists() || !dir.join(FORMAT_1_OPTIMIZER_FILE).exists() {
+            let optimizer: FusedOptimizer = load_json(dir, OPTIMIZER_FILE)?;
+            if !optimizer.fits(&self.optimizer) {
+                return Err(bad(
+                    OPTIMIZER_FILE,
+                    &"written by another optimiser (Adam or RMSprop, ε)",
+                ));
+            }
+            self.optimizer = optimizer;
+        } else {
+            // A format-1 checkpoint: burn-optim's state, which this optimiser cannot read. Its
+            // weights still act, evaluate and export; the trainer refuses to resume from it.
+            tracing::warn!(
+                "{}: optimiser state of an older cinder ({FORMAT_1_OPTIMIZER_FILE}) not loaded; \
+                 the optimiser starts afresh",
+                dir.display()
+            );
         }
-        self.optimizer = optimizer;
         self.rng = load_json(dir, "rng.json")?;
         self.sync_inference()
     }
@@ -219,6 +232,8 @@ fn load_model(model: ActorCritic, dir: &Path) -> Result<ActorCritic, AgentError>
 
 /// The file of a checkpoint holding the optimiser state.
 pub const OPTIMIZER_FILE: &str = "optimizer.json";
+/// Where checkpoint format 1 held burn-optim's optimiser state.
+const FORMAT_1_OPTIMIZER_FILE: &str = "optimizer.bpk";
 
 /// Checks shared by both algorithms' configs.
 pub(super) fn check_common(

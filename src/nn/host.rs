@@ -40,7 +40,10 @@ impl HostMlp {
 /// row-major `[d_in, d_out]` layout, so the inner loop vectorises).
 fn dense(layer: &DenseLayer, x: &[f32]) -> Vec<f32> {
     let n = x.len() / layer.d_in;
-    let mut y: Vec<f32> = layer.bias.iter().copied().cycle().take(n * layer.d_out).collect();
+    let mut y = Vec::with_capacity(n * layer.d_out);
+    for _ in 0..n {
+        y.extend_from_slice(&layer.bias);
+    }
     for (row, out) in x.chunks_exact(layer.d_in).zip(y.chunks_exact_mut(layer.d_out)) {
         for (&xi, w_row) in row.iter().zip(layer.weight.chunks_exact(layer.d_out)) {
             out.iter_mut().zip(w_row).for_each(|(o, &w)| *o += xi * w);
@@ -154,8 +157,7 @@ mod tests {
                 ActorCritic::new(&spec(), &config, &device, &mut ChaCha8Rng::seed_from_u64(4));
             let host = HostActorCritic::from_model(&model);
             let x = Tensor::<2>::from_data(TensorData::new(obs.clone(), [7, 5]), &device);
-            let mean: Vec<f32> =
-                model.actor.mean(x.clone()).into_data().try_into_vec().unwrap();
+            let mean: Vec<f32> = model.actor.mean(x.clone()).into_data().try_into_vec().unwrap();
             let value: Vec<f32> = model.critic.forward(x).into_data().try_into_vec().unwrap();
             let close = |a: &[f32], b: &[f32]| {
                 a.len() == b.len() && a.iter().zip(b).all(|(a, b)| (a - b).abs() < 1e-5)

@@ -35,18 +35,12 @@ pub fn tanh_f32(x: f32) -> f32 {
     let poly = 1.0 / 2.0
         + r * (1.0 / 6.0
             + r * (1.0 / 24.0
-                + r * (1.0 / 120.0 + r * (1.0 / 720.0 + r * (1.0 / 5040.0 + r * (1.0 / 40320.0))))));
+                + r * (1.0 / 120.0
+                    + r * (1.0 / 720.0 + r * (1.0 / 5040.0 + r * (1.0 / 40320.0))))));
     let expm1_r = r + r * r * poly;
     let two_k = f32::from_bits(((k_int + 127) << 23) as u32);
     let m = two_k * expm1_r + (two_k - 1.0);
     (-m / (2.0 + m)).copysign(x)
-}
-
-/// tanh of every element of `xs`, with the slope 1 − tanh² of each.
-fn tanh_and_slope(xs: &[f32]) -> (Vec<f32>, Vec<f32>) {
-    let y: Vec<f32> = xs.iter().map(|&x| tanh_f32(x)).collect();
-    let slope = y.iter().map(|&t| 1.0 - t * t).collect();
-    (y, slope)
 }
 
 /// tanh(x), elementwise. Under autodiff the graph holds x·s + c, with the slope
@@ -56,13 +50,18 @@ fn tanh_and_slope(xs: &[f32]) -> (Vec<f32>, Vec<f32>) {
 pub fn tanh<const D: usize>(x: Tensor<D>) -> Tensor<D> {
     let (shape, device) = (x.shape(), x.device());
     let host: Vec<f32> = x.clone().inner().into_data().try_into_vec().expect("f32 activations");
-    let (y, slope) = tanh_and_slope(&host);
     let constant = |v: Vec<f32>| Tensor::<D>::from_data(TensorData::new(v, shape.clone()), &device);
     if !x.is_tracked() {
-        return constant(y);
+        return constant(host.into_iter().map(tanh_f32).collect());
     }
-    // The same f32 product the backend's mul forms, so that x·s + c rounds back to y.
-    let offset = y.iter().zip(&host).zip(&slope).map(|((&t, &x), &s)| t - x * s).collect();
+    let (mut slope, mut offset) = (Vec::with_capacity(host.len()), Vec::with_capacity(host.len()));
+    for &x in &host {
+        let y = tanh_f32(x);
+        let s = 1.0 - y * y;
+        slope.push(s);
+        // The same f32 product the backend's mul forms, so that x·s + c rounds back to y.
+        offset.push(y - x * s);
+    }
     x * constant(slope) + constant(offset)
 }
 
