@@ -289,7 +289,6 @@ mod tests {
                             .enumerate()
                             .map(|(i, x)| b1 * m.as_ref().map_or(0.0, |p| p[i]) + (1.0 - b1) * x)
                             .collect();
-                        let t = t as i32;
                         let e = theta
                             .iter()
                             .zip(&m_new)

@@ -54,14 +54,11 @@ pub fn tanh<const D: usize>(x: Tensor<D>) -> Tensor<D> {
     if !x.is_tracked() {
         return constant(host.into_iter().map(tanh_f32).collect());
     }
-    let (mut slope, mut offset) = (Vec::with_capacity(host.len()), Vec::with_capacity(host.len()));
-    for &x in &host {
-        let y = tanh_f32(x);
-        let s = 1.0 - y * y;
-        slope.push(s);
-        // The same f32 product the backend's mul forms, so that x·s + c rounds back to y.
-        offset.push(y - x * s);
-    }
+    // Three passes of plain maps rather than one loop of pushes: these vectorise.
+    let y: Vec<f32> = host.iter().map(|&x| tanh_f32(x)).collect();
+    let slope: Vec<f32> = y.iter().map(|&t| 1.0 - t * t).collect();
+    // The same f32 product the backend's mul forms, so that x·s + c rounds back to y.
+    let offset = y.iter().zip(&host).zip(&slope).map(|((&t, &x), &s)| t - x * s).collect();
     x * constant(slope) + constant(offset)
 }
 
