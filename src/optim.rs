@@ -78,11 +78,11 @@ impl FusedOptimizer {
 
     /// One step of `module` along `grads` at learning rate `lr`, after scaling all gradients
     /// by `max_norm / (‖g‖ + 1e-6)` when that is below 1 (`torch.nn.utils.clip_grad_norm_`).
-    /// A non-finite gradient norm leaves `module` and the state untouched and is returned as
-    /// an error.
+    /// Returns the updated module; a non-finite gradient norm leaves the state untouched and
+    /// is returned as the error.
     pub fn step<M: Module>(
         &mut self,
-        module: M,
+        module: &M,
         grads: GradientsParams,
         lr: f64,
         max_norm: Option<f64>,
@@ -122,7 +122,7 @@ impl FusedOptimizer {
             }
             updated.insert(p.id, p.value);
         }
-        let module = module.map(&mut WriteParams { updated });
+        let module = module.clone().map(&mut WriteParams { updated });
         Ok((module, StepReport { grad_norm }))
     }
 
@@ -311,7 +311,7 @@ mod tests {
                 };
                 v = Some(v_new);
 
-                let (next, report) = opt.step(net, grads, lr, Some(max_norm)).unwrap();
+                let (next, report) = opt.step(&net, grads, lr, Some(max_norm)).unwrap();
                 assert!((report.grad_norm - norm).abs() <= 1e-6 * norm, "{rule:?} t={t}");
                 let got = flat(&next);
                 for (i, (a, b)) in got.iter().zip(&expected).enumerate() {
@@ -337,7 +337,7 @@ mod tests {
         let grads = GradientsParams::from_grads(grads, &net);
         let mut opt = FusedOptimizer::new(Rule::Adam, 1e-5);
         let before = opt.clone();
-        assert!(opt.step(net, grads, 0.1, Some(0.5)).is_err());
+        assert!(opt.step(&net, grads, 0.1, Some(0.5)).is_err());
         assert_eq!(opt, before);
     }
 
@@ -345,7 +345,7 @@ mod tests {
     fn the_state_round_trips_through_json_exactly() {
         let (net, grads) = net_and_grads(None);
         let mut opt = FusedOptimizer::new(Rule::Adam, 1e-5);
-        opt.step(net, grads, 3e-4, Some(0.5)).unwrap();
+        opt.step(&net, grads, 3e-4, Some(0.5)).unwrap();
         let text = serde_json::to_string(&opt).unwrap();
         let back: FusedOptimizer = serde_json::from_str(&text).unwrap();
         assert_eq!(back, opt);

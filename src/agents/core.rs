@@ -146,7 +146,7 @@ impl AgentCore {
         let grads = GradientsParams::from_grads(loss.backward(), &self.model);
         let (model, report) = self
             .optimizer
-            .step(self.model.clone(), grads, lr, self.max_grad_norm)
+            .step(&self.model, grads, lr, self.max_grad_norm)
             .map_err(|norm| AgentError::NonFinite(format!("gradient norm is {norm}")))?;
         self.model = model;
         Ok(report.grad_norm)
