@@ -4,7 +4,7 @@
 
 use serde::Serialize;
 
-use crate::agents::Agent;
+use crate::agents::{Agent, PolicySnapshot};
 use crate::envs::{EnvError, VecEnv};
 use crate::normalize::ObsNormalizer;
 
@@ -40,6 +40,27 @@ pub fn evaluate(
     obs_norm: Option<&ObsNormalizer>,
     seed: u64,
 ) -> Result<EvalResult, EnvError> {
+    play(venv, obs_norm, seed, |obs| agent.act(obs, true).actions)
+}
+
+/// As [`evaluate`], with a snapshot of an agent's policy (e.g. on a thread other than the
+/// agent's): the same returns as the agent had when the snapshot was taken.
+pub fn evaluate_snapshot(
+    policy: &mut dyn PolicySnapshot,
+    venv: &mut VecEnv,
+    obs_norm: Option<&ObsNormalizer>,
+    seed: u64,
+) -> Result<EvalResult, EnvError> {
+    play(venv, obs_norm, seed, |obs| policy.mode(obs))
+}
+
+/// The episodes of [`evaluate`], with `mode` giving the actions for policy observations.
+fn play(
+    venv: &mut VecEnv,
+    obs_norm: Option<&ObsNormalizer>,
+    seed: u64,
+    mut mode: impl FnMut(&[f32]) -> Vec<f32>,
+) -> Result<EvalResult, EnvError> {
     let n = venv.len();
     let mut obs = venv.reset(seed)?;
     let mut returns = vec![0.0; n];
@@ -50,8 +71,7 @@ pub fn evaluate(
             Some(norm) => norm.normalize(&obs),
             None => obs.iter().map(|&x| x as f32).collect(),
         };
-        let actions: Vec<f64> =
-            agent.act(&policy_obs, true).actions.iter().map(|&a| a as f64).collect();
+        let actions: Vec<f64> = mode(&policy_obs).iter().map(|&a| a as f64).collect();
         // Finished copies are stepped on (auto-reset) but no longer counted.
         let step = venv.step(&actions)?;
         for i in 0..n {

@@ -13,7 +13,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::{AgentError, PolicyStep};
+use super::{AgentError, CorePolicy, PolicyStep};
 use crate::checks::Checks;
 use crate::envs::EnvSpec;
 use crate::nn::{ActorCritic, DiagGaussian, HostActorCritic, NetConfig};
@@ -126,6 +126,11 @@ impl AgentCore {
     /// V(s) of policy observations `[n, obs_dim]`.
     pub fn values(&self, obs: &[f32]) -> Vec<f32> {
         self.inference.values(obs)
+    }
+
+    /// The deterministic policy as it is now, for evaluation on another thread.
+    pub fn policy_snapshot(&self) -> CorePolicy {
+        CorePolicy::new(self.inference.clone(), self.obs_dim)
     }
 
     /// Builds `[rows, width]` tensors on the training device from host rows.

@@ -9,10 +9,12 @@
 mod a2c;
 mod core;
 mod ppo;
+mod snapshot;
 
 pub use self::core::{AgentCore, OptimizerKind, OptimizerSettings, load_networks, training_device};
 pub use a2c::{A2CAgent, A2CConfig};
 pub use ppo::{PPOAgent, PPOConfig, PpoLoss, ppo_loss};
+pub use snapshot::CorePolicy;
 
 use std::fmt;
 use std::path::Path;
@@ -93,6 +95,20 @@ pub trait Agent {
     fn save(&self, dir: &Path) -> Result<(), AgentError>;
     /// Restores what [`Agent::save`] wrote.
     fn load(&mut self, dir: &Path) -> Result<(), AgentError>;
+    /// A copy of the deterministic policy as it is now, which the training loop evaluates on
+    /// another thread while the agent trains on. `None` (the default) has the loop evaluate on
+    /// its own thread through [`Agent::act`] instead: the same results, only slower.
+    fn policy_snapshot(&self) -> Option<Box<dyn PolicySnapshot>> {
+        None
+    }
+}
+
+/// A frozen copy of an agent's deterministic policy that can move to another thread, so that
+/// evaluation does not hold up training ([`Agent::policy_snapshot`]).
+pub trait PolicySnapshot: Send {
+    /// The actions `[n, act_dim]` for policy observations `[n, obs_dim]` that
+    /// `Agent::act(obs, true)` returned when the snapshot was taken.
+    fn mode(&mut self, obs: &[f32]) -> Vec<f32>;
 }
 
 /// An algorithm on [`AgentCore`]'s networks: what it adds is its name, rollout shape, update and
@@ -154,6 +170,10 @@ impl<T: CoreAlgorithm> Agent for T {
     fn load(&mut self, dir: &Path) -> Result<(), AgentError> {
         self.core_mut().load(dir)?;
         self.load_own(dir)
+    }
+
+    fn policy_snapshot(&self) -> Option<Box<dyn PolicySnapshot>> {
+        Some(Box::new(self.core().policy_snapshot()))
     }
 }
 

@@ -125,6 +125,30 @@ pub fn save(
     normalizers: &Normalizers,
     resume: Option<&ResumeState>,
 ) -> Result<(), CheckpointError> {
+    stage(dir, agent, meta, config, normalizers, resume)?.commit()
+}
+
+/// A checkpoint written completely but not yet in place: the agent as it was when staged,
+/// for a decision taken later (the training loop stages a `best/` candidate when an
+/// evaluation starts and keeps it only if the evaluation's result is the best).
+#[derive(Debug)]
+#[must_use = "a staged checkpoint is committed or discarded"]
+pub struct Staged {
+    /// The temporary folder holding it (the one [`save`] writes into).
+    tmp: PathBuf,
+    /// Where it goes.
+    dir: PathBuf,
+}
+
+/// Writes what [`save`] writes into a temporary folder beside `dir`, leaving `dir` as it is.
+pub fn stage(
+    dir: &Path,
+    agent: &dyn Agent,
+    meta: &CheckpointMeta,
+    config: &Config,
+    normalizers: &Normalizers,
+    resume: Option<&ResumeState>,
+) -> Result<Staged, CheckpointError> {
     let parent = dir.parent().unwrap_or(Path::new("."));
     let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     std::fs::create_dir_all(parent).map_err(|e| io_err(parent, e))?;
@@ -146,17 +170,31 @@ pub fn save(
         let json = serde_json::to_string(state).map_err(|e| invalid(&tmp.join(RESUME_FILE), e))?;
         write(RESUME_FILE, json)?;
     }
+    Ok(Staged { tmp, dir: dir.to_path_buf() })
+}
 
-    // rename(2) cannot replace a non-empty folder: move the old one aside first.
-    let old = parent.join(format!(".{name}.old-{}", std::process::id()));
-    if dir.exists() {
-        std::fs::rename(dir, &old).map_err(|e| io_err(dir, e))?;
+impl Staged {
+    /// Moves the checkpoint into place, replacing an older one there.
+    pub fn commit(self) -> Result<(), CheckpointError> {
+        let Staged { tmp, dir } = self;
+        let parent = dir.parent().unwrap_or(Path::new("."));
+        let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        // rename(2) cannot replace a non-empty folder: move the old one aside first.
+        let old = parent.join(format!(".{name}.old-{}", std::process::id()));
+        if dir.exists() {
+            std::fs::rename(&dir, &old).map_err(|e| io_err(&dir, e))?;
+        }
+        std::fs::rename(&tmp, &dir).map_err(|e| io_err(&dir, e))?;
+        if old.exists() {
+            std::fs::remove_dir_all(&old).map_err(|e| io_err(&old, e))?;
+        }
+        Ok(())
     }
-    std::fs::rename(&tmp, dir).map_err(|e| io_err(dir, e))?;
-    if old.exists() {
-        std::fs::remove_dir_all(&old).map_err(|e| io_err(&old, e))?;
+
+    /// Removes the checkpoint, leaving whatever is in place.
+    pub fn discard(self) -> Result<(), CheckpointError> {
+        std::fs::remove_dir_all(&self.tmp).map_err(|e| io_err(&self.tmp, e))
     }
-    Ok(())
 }
 
 /// Puts back a checkpoint whose [`save`] was interrupted between its two renames (e.g. by a

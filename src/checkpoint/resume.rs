@@ -16,8 +16,14 @@ pub struct TimeBreakdown {
     pub inference_s: f64,
     /// Gradient updates.
     pub update_s: f64,
-    /// Evaluation episodes.
+    /// Evaluation episodes, on the evaluation thread (or the training thread, for an agent
+    /// without [`crate::agents::Agent::policy_snapshot`]).
     pub eval_s: f64,
+    /// Training held up by evaluation: waiting for the evaluation thread's result, or all of an
+    /// evaluation run on the training thread. What evaluation still costs the run's wall time.
+    /// (Absent from runs written before evaluation had its own thread.)
+    #[serde(default)]
+    pub eval_wait_s: f64,
     /// Checkpoints and logs.
     pub io_s: f64,
 }
