@@ -1,5 +1,6 @@
 //! A fixed-size end-to-end training run: what a config's training loop costs per env step,
-//! split into env stepping, inference and updates (evaluation timed apart).
+//! split into env stepping, inference and updates (evaluation, on its own thread, timed apart,
+//! with the time training waited for it).
 
 use std::fmt;
 use std::path::Path;
@@ -32,6 +33,7 @@ impl fmt::Display for TrainBenchReport {
         writeln!(f, "    updates           {:9.1} s   ({} updates)", t.update_s, s.updates)?;
         writeln!(f, "    logs              {:9.1} s", t.io_s)?;
         writeln!(f, "  evaluation (apart)  {:9.1} s   (at the start and the end)", t.eval_s)?;
+        writeln!(f, "    training waited   {:9.1} s   (on the critical path)", t.eval_wait_s)?;
         writeln!(
             f,
             "  per 1M env steps    {:9.1} s   of training",

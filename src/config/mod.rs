@@ -47,7 +47,8 @@ pub struct EnvConfig {
     pub id: String,
     /// Env copies stepped as one batch.
     pub n_envs: usize,
-    /// Threads stepping the copies (0 = all available cores).
+    /// Threads stepping the copies (0 = all available cores). Training's evaluation copies,
+    /// stepped beside training, get those the training copies leave (at least one).
     pub threads: usize,
 }
 

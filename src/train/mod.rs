@@ -5,6 +5,7 @@
 //! [`Agent`] on any env copies.
 
 mod error;
+mod evaluation;
 mod progress;
 mod run;
 
@@ -29,6 +30,14 @@ pub fn build_venv(config: &Config, n: usize) -> Result<VecEnv, EnvError> {
     VecEnv::new(make_many(&config.env.id, n)?, config.env.resolved_threads())
 }
 
+/// The threads stepping a run's evaluation copies: evaluation runs beside training, so it gets
+/// the threads of `env.threads` that the training copies leave (a copy is stepped by one thread
+/// at a time), and at least one. Results do not depend on it.
+fn eval_threads(config: &Config) -> usize {
+    let threads = config.env.resolved_threads();
+    threads.saturating_sub(threads.min(config.env.n_envs)).max(1)
+}
+
 /// The evaluation seed of a run: every evaluation of the run, and `cinder eval` of its
 /// checkpoints, plays the episodes this seed starts.
 pub fn eval_seed(config: &Config) -> u64 {
@@ -50,7 +59,8 @@ pub struct Summary {
     pub updates: u64,
     /// Wall time of the whole run.
     pub wall_s: f64,
-    /// Env steps per second of wall time, evaluation excluded.
+    /// Env steps per second of wall time, less the time training was held up by evaluation
+    /// (`time.eval_wait_s`).
     pub train_sps: f64,
     /// Where the time went.
     pub time: TimeBreakdown,
@@ -108,7 +118,8 @@ pub fn train(config: &Config, options: &TrainOptions) -> Result<Summary, TrainEr
     let spec = make_many(&config.env.id, 1)?.remove(0).spec().clone();
     check_memory(config.agent.n_steps(), config.env.n_envs, config.eval.episodes, &spec)?;
     let venv = build_venv(config, config.env.n_envs)?;
-    let eval_venv = build_venv(config, config.eval.episodes)?;
+    let eval_venv =
+        VecEnv::new(make_many(&config.env.id, config.eval.episodes)?, eval_threads(config))?;
     let mut agent = config.agent.build(&spec, &config.nn, config.train.seed);
     run_checked(config, options, agent.as_mut(), venv, eval_venv)
 }

@@ -1,10 +1,19 @@
-//! One run of the training loop, phase by phase: evaluate and checkpoint, collect a rollout
-//! and learn from it, log, and finish with `summary.json`.
+//! One run of the training loop, phase by phase: start an evaluation and write the
+//! checkpoints due, collect a rollout and learn from it, take the evaluation's result, log, and
+//! finish with `summary.json`.
+//!
+//! An evaluation runs on its own thread (see [`Evaluation`]) during the rollout and update that
+//! follow its evaluation point, and its result is taken right after that update, before the
+//! update's `train.csv` row: at a fixed point of the loop, whatever the timing, so that every
+//! log, checkpoint and resume state is what evaluating inline would have written (the logs even
+//! in the same order). A stop (at the end of an iteration) thus never finds an evaluation under
+//! way, and an update or rollout that fails takes the result first, so no evaluation is lost.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::error::{io, policy_failure};
+use super::evaluation::Evaluation;
 use super::progress::Progress;
 use super::{Summary, TrainError, TrainOptions, eval_seed};
 use crate::agents::{Agent, UpdateStats};
@@ -15,10 +24,19 @@ use crate::checkpoint::{
 use crate::collector::Collector;
 use crate::config::Config;
 use crate::envs::{EnvError, EpisodeEnd, VecEnv};
-use crate::eval::evaluate;
 use crate::logger::RunLogger;
 use crate::normalize::{ObsNormalizer, RewardScaler};
 use crate::seeding::{Stream, stream_seed};
+
+/// An evaluation whose result the loop has not taken yet.
+struct PendingEval {
+    /// Env steps trained when it started.
+    env_steps: u64,
+    evaluation: Evaluation,
+    /// `best/` with the agent as it was when the evaluation started, to put in place if the
+    /// result is the best so far (by then the agent has trained on).
+    best_candidate: checkpoint::Staged,
+}
 
 /// What the loop works with.
 pub(super) struct Run<'a> {
@@ -26,7 +44,10 @@ pub(super) struct Run<'a> {
     options: &'a TrainOptions,
     agent: &'a mut dyn Agent,
     collector: Collector,
-    eval_venv: VecEnv,
+    /// The evaluation envs, `None` while an evaluation has them.
+    eval_venv: Option<VecEnv>,
+    /// The evaluation started at the last evaluation point, until its result is taken.
+    pending: Option<PendingEval>,
     logger: RunLogger,
     state: LoopState,
     /// `train.checkpoint_steps`, sorted and deduplicated.
@@ -78,7 +99,8 @@ impl<'a> Run<'a> {
             options,
             agent,
             collector,
-            eval_venv,
+            eval_venv: Some(eval_venv),
+            pending: None,
             logger,
             state,
             milestones,
@@ -150,12 +172,16 @@ impl<'a> Run<'a> {
         let progress = Progress::new(self.options.progress_bar, planned, self.state.env_steps);
         loop {
             if self.eval_due() {
-                self.evaluate_and_checkpoint(&progress)?;
+                self.start_evaluation()?;
             }
             if self.state.env_steps >= total {
                 break;
             }
-            let (stats, episodes) = self.collect_and_learn()?;
+            let learned = self.collect_and_learn();
+            // Also when the rollout or update failed: an evaluation's failure came first (at an
+            // earlier step), and its row is logged before the error ends the run.
+            self.take_evaluation(&progress)?;
+            let (stats, episodes) = learned?;
             if self.state.updates.is_multiple_of(self.config.train.log_every as u64) {
                 self.log_update(&stats, &episodes)?;
             }
@@ -165,6 +191,8 @@ impl<'a> Run<'a> {
                 return Err(self.stop());
             }
         }
+        // The final evaluation, started at this last evaluation point.
+        self.take_evaluation(&progress)?;
         progress.finish();
         self.finish()
     }
@@ -181,15 +209,66 @@ impl<'a> Run<'a> {
         s.env_steps >= s.next_eval || at_milestone || s.env_steps >= self.config.train.total_steps
     }
 
-    /// Evaluates the deterministic policy, logs the result, and writes `best/` (if it
-    /// improved), the milestone checkpoints now due, and `last/`.
-    fn evaluate_and_checkpoint(&mut self, progress: &Progress) -> Result<(), TrainError> {
+    /// Writes `last/` (so that resuming from it redoes this evaluation), starts evaluating
+    /// the deterministic policy, stages its `best/` candidate and writes the milestone
+    /// checkpoints now due.
+    fn start_evaluation(&mut self) -> Result<(), TrainError> {
+        debug_assert!(self.pending.is_none(), "the last evaluation's result was taken");
         let t = Instant::now();
-        let norm = self.collector.obs_norm.as_ref();
+        self.save_last()?;
         let env_steps = self.state.env_steps;
-        let result = evaluate(&mut *self.agent, &mut self.eval_venv, norm, eval_seed(self.config))
-            .map_err(|e| policy_failure(e, env_steps, &self.last_good))?;
-        self.state.time.eval_s += t.elapsed().as_secs_f64();
+        let venv = self.eval_venv.take().expect("the evaluation envs are back");
+        let obs_norm = self.collector.obs_norm.clone();
+        let seed = eval_seed(self.config);
+        let evaluation = Evaluation::start(&mut *self.agent, venv, obs_norm, seed)
+            .map_err(io("starting the evaluation thread"))?;
+
+        // While the evaluation plays, the checkpoints of the agent as it is now.
+        let first_milestone = self.state.next_milestone;
+        while self.milestones.get(self.state.next_milestone).is_some_and(|&m| env_steps >= m) {
+            self.state.next_milestone += 1;
+        }
+        let meta = self.meta();
+        let norms = self.normalizers();
+        let run_dir = &self.options.run_dir;
+        let agent = &*self.agent;
+        let best_candidate =
+            checkpoint::stage(&run_dir.join("best"), agent, &meta, self.config, &norms, None)?;
+        for &step in &self.milestones[first_milestone..self.state.next_milestone] {
+            let dir = run_dir.join("checkpoints").join(format!("step_{step}"));
+            checkpoint::save(&dir, agent, &meta, self.config, &norms, None)?;
+        }
+        let s = &mut self.state;
+        while s.next_eval <= s.env_steps {
+            s.next_eval = match self.config.eval.every {
+                0 => u64::MAX,
+                every => s.next_eval + every,
+            };
+        }
+        self.pending = Some(PendingEval { env_steps, evaluation, best_candidate });
+        self.state.time.io_s += t.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    /// Takes the result of the evaluation under way, if any (waiting for it if need be), logs
+    /// it, and puts its `best/` candidate in place if it is the best so far.
+    fn take_evaluation(&mut self, progress: &Progress) -> Result<(), TrainError> {
+        let Some(PendingEval { env_steps, evaluation, best_candidate }) = self.pending.take()
+        else {
+            return Ok(());
+        };
+        let (outcome, held_up) = evaluation.join();
+        self.eval_venv = Some(outcome.venv);
+        self.state.time.eval_s += outcome.compute.as_secs_f64();
+        self.state.time.eval_wait_s += held_up.as_secs_f64();
+        let result = match outcome.result {
+            Ok(result) => result,
+            Err(e) => {
+                // The evaluation's error is the one to report; its candidate is of no use.
+                let _ = best_candidate.discard();
+                return Err(policy_failure(e, env_steps, &self.last_good));
+            }
+        };
         let point = EvalPoint { env_steps, return_mean: result.mean(), return_std: result.std() };
 
         let t = Instant::now();
@@ -199,24 +278,11 @@ impl<'a> Run<'a> {
             .map_err(io("eval.csv"))?;
         self.logger.flush().map_err(io("logs"))?;
         progress.eval(&point, episodes);
-        let improved = self.record_eval(point);
-        let first_milestone = self.state.next_milestone;
-        while self.milestones.get(self.state.next_milestone).is_some_and(|&m| env_steps >= m) {
-            self.state.next_milestone += 1;
+        if self.record_eval(point) {
+            best_candidate.commit()?;
+        } else {
+            best_candidate.discard()?;
         }
-        let meta = self.meta();
-        let norms = self.normalizers();
-        let run_dir = &self.options.run_dir;
-        let save =
-            |dir: &Path| checkpoint::save(dir, &*self.agent, &meta, self.config, &norms, None);
-        if improved {
-            save(&run_dir.join("best"))?;
-        }
-        for &step in &self.milestones[first_milestone..self.state.next_milestone] {
-            save(&run_dir.join("checkpoints").join(format!("step_{step}")))?;
-        }
-        // Written last, with the loop state after this evaluation.
-        self.save_last()?;
         self.state.time.io_s += t.elapsed().as_secs_f64();
         Ok(())
     }
@@ -231,12 +297,6 @@ impl<'a> Run<'a> {
             s.first_step_at_target = Some(point.env_steps);
         }
         s.last_eval = Some(point);
-        while s.next_eval <= s.env_steps {
-            s.next_eval = match self.config.eval.every {
-                0 => u64::MAX,
-                every => s.next_eval + every,
-            };
-        }
         let improved = s.best_eval.is_none_or(|b| point.return_mean > b.return_mean);
         if improved {
             s.best_eval = Some(point);
@@ -288,6 +348,7 @@ impl<'a> Run<'a> {
 
     /// Writes `last/` and returns the [`TrainError::Stopped`] that says where it is.
     fn stop(mut self) -> TrainError {
+        debug_assert!(self.pending.is_none(), "a stop comes after the evaluation's result");
         let t = Instant::now();
         if let Err(e) = self.save_last() {
             return e;
@@ -299,8 +360,11 @@ impl<'a> Run<'a> {
         }
     }
 
-    /// Writes `summary.json` and flushes the logs.
+    /// Writes `last/` (with the final evaluation) and `summary.json`, and flushes the logs.
     fn finish(mut self) -> Result<Summary, TrainError> {
+        let t = Instant::now();
+        self.save_last()?;
+        self.state.time.io_s += t.elapsed().as_secs_f64();
         self.record_time();
         let s = &self.state;
         let summary = Summary {
@@ -310,7 +374,7 @@ impl<'a> Run<'a> {
             env_steps: s.env_steps,
             updates: s.updates,
             wall_s: s.wall_s,
-            train_sps: s.env_steps as f64 / (s.wall_s - s.time.eval_s).max(1e-9),
+            train_sps: s.env_steps as f64 / (s.wall_s - s.time.eval_wait_s).max(1e-9),
             time: s.time.clone(),
             best_eval: s.best_eval,
             final_eval: s.last_eval,
