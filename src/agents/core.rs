@@ -130,7 +130,7 @@ impl AgentCore {
 
     /// The deterministic policy as it is now, for evaluation on another thread.
     pub fn policy_snapshot(&self) -> CorePolicy {
-        CorePolicy::new(self.inference.clone(), self.obs_dim)
+        CorePolicy::new(self.inference.clone())
     }
 
     /// Builds `[rows, width]` tensors on the training device from host rows.
