@@ -1,6 +1,7 @@
 //! Evaluation on its own thread: a run whose agent gives a policy snapshot (evaluated beside
 //! training) writes exactly what the same run evaluated on the training thread writes, and its
-//! `best/` and milestone checkpoints are the agent as it was at their evaluations.
+//! `best/` and milestone checkpoints are the agent as it was at their evaluations; an
+//! evaluation's result is taken at the next evaluation point, after the updates in between.
 
 use std::path::{Path, PathBuf};
 
@@ -176,6 +177,8 @@ fn evaluation_on_its_own_thread_writes_what_inline_evaluation_does() {
     assert_eq!(steps, [0, 512, 1024, 1536, 2048, 2560, 3072]);
     assert_eq!(read(&background.join("eval.csv")), read(&inline.join("eval.csv")), "eval.csv");
     assert_eq!(train_csv_without_wall_clock(&background), train_csv_without_wall_clock(&inline));
+    // In order too: both take an evaluation's result at the next evaluation point (the inline
+    // one only plays it at its own).
     assert_eq!(scalars(&background), scalars(&inline), "TensorBoard scalars, in order");
     assert_eq!(without_timings(summary_bg.clone()), without_timings(summary_inline.clone()));
     // Wall-clock values aside: timings, train.csv's length (its wall_s cells vary in width)
@@ -213,6 +216,28 @@ fn evaluation_on_its_own_thread_writes_what_inline_evaluation_does() {
     for dir in [background, inline] {
         std::fs::remove_dir_all(dir).unwrap();
     }
+}
+
+#[test]
+fn an_evaluation_is_logged_at_the_next_evaluation_point() {
+    let dir = scratch("order");
+    train(&dir, false);
+    let evals: Vec<i64> = eval_rows(&dir).iter().map(|r| r.0 as i64).collect();
+    let scalars = scalars(&dir);
+    let train_steps = |range: &[(String, i64, u32)]| -> Vec<i64> {
+        range.iter().filter(|s| s.0.starts_with("train/")).map(|s| s.1).collect()
+    };
+    let mut logged = Vec::new();
+    for (i, (_, step, _)) in scalars.iter().enumerate().filter(|(_, s)| s.0 == "eval/return_mean") {
+        // Every update up to the next evaluation point (the end, for the last) and none after
+        // it came before: the evaluation had all of them to play its episodes beside.
+        let next = evals.iter().copied().find(|&e| e > *step).unwrap_or(*step);
+        assert_eq!(train_steps(&scalars[..i]).into_iter().max(), Some(next), "eval at {step}");
+        assert!(train_steps(&scalars[i..]).iter().all(|&s| s > next), "eval at {step}");
+        logged.push(*step);
+    }
+    assert_eq!(logged, evals);
+    std::fs::remove_dir_all(dir).unwrap();
 }
 
 #[test]

@@ -157,6 +157,21 @@ fn checkpoint_steps(checkpoint: &Path) -> u64 {
     meta["env_steps"].as_u64().unwrap()
 }
 
+/// The step of the best of `dir`'s evaluations up to `step` (the first of equal ones).
+fn best_step(dir: &Path, step: u64) -> u64 {
+    let rows: Vec<(u64, f64)> = read(&dir.join("eval.csv"))
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let cells: Vec<&str> = l.split(',').collect();
+            (cells[0].parse().unwrap(), cells[1].parse().unwrap())
+        })
+        .filter(|r| r.0 <= step)
+        .collect();
+    let highest = rows.iter().map(|r| r.1).fold(f64::NEG_INFINITY, f64::max);
+    rows.iter().find(|r| r.1 == highest).unwrap().0
+}
+
 /// Asserts that run `b` logged exactly what run `a` did (TensorBoard included) and summarised
 /// it alike.
 fn assert_same_run(a: &Path, b: &Path) {
@@ -275,7 +290,18 @@ fn a_stopped_and_resumed_pendulum_run_logs_what_an_uninterrupted_one_does() {
     assert!(out.contains(&format!("cinder train --resume {}", pieces.display())), "{out}");
     assert!(!pieces.join("summary.json").exists());
     assert_eq!(checkpoint_steps(&pieces.join("last")), 1024);
+    // The stop waited for the evaluation at 768, under way since then: last/ holds its result,
+    // with its row for the resumed run to log at the next evaluation point (1024), as the
+    // uninterrupted run does; the stopped run's eval.csv has it past the checkpoint meanwhile.
     assert_eq!(eval_steps(&pieces), [0, 768]);
+    let resume_json: serde_json::Value =
+        serde_json::from_str(&read(&pieces.join("last/resume.json"))).unwrap();
+    let loop_state = &resume_json["loop_state"];
+    assert_eq!(loop_state["last_eval"]["env_steps"], 768);
+    assert_eq!(loop_state["unlogged_eval"]["point"]["env_steps"], 768, "{loop_state}");
+    assert_eq!(checkpoint_steps(&pieces.join("best")), best_step(&pieces, 768));
+    // A best/ candidate left by a session that quit at once: resuming removes it.
+    std::fs::create_dir(pieces.join(".best.tmp-1")).unwrap();
 
     // As if the process had been killed after logging past its checkpoint: those rows go.
     let append = |file: &str, text: &[u8]| {
@@ -289,6 +315,7 @@ fn a_stopped_and_resumed_pendulum_run_logs_what_an_uninterrupted_one_does() {
 
     let out = check(&resume(&pieces, &["--stop-after-steps", "2200"]));
     assert!(out.contains("stopped at 2304 env steps"), "{out}");
+    assert!(!pieces.join(".best.tmp-1").exists());
     check(&resume(&pieces, &[]));
     assert_same_run(&whole, &pieces);
     for d in ["best", "checkpoints/step_1024", "checkpoints/step_2048"] {

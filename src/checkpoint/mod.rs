@@ -7,7 +7,7 @@
 
 mod resume;
 
-pub use resume::{EvalPoint, LoopState, ResumeState, TimeBreakdown};
+pub use resume::{EvalPoint, EvalRow, LoopState, ResumeState, TimeBreakdown};
 
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -230,6 +230,26 @@ pub fn recover_interrupted_save(dir: &Path) -> Result<bool, CheckpointError> {
         std::fs::rename(&old, dir).map_err(|e| io_err(dir, e))?;
     }
     Ok(true)
+}
+
+/// Removes checkpoints [`stage`]d beside `dir` and neither committed nor discarded (their
+/// process quit at once), after putting back a commit interrupted between its renames (see
+/// [`recover_interrupted_save`]). Only for the writer's side, as that.
+pub fn remove_staged(dir: &Path) -> Result<(), CheckpointError> {
+    recover_interrupted_save(dir)?;
+    let parent = dir.parent().unwrap_or(Path::new("."));
+    let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let Ok(entries) = std::fs::read_dir(parent) else {
+        return Ok(());
+    };
+    let tmp_prefix = format!(".{name}.tmp-");
+    for entry in entries.filter_map(|e| e.ok()) {
+        if entry.file_name().to_string_lossy().starts_with(&tmp_prefix) {
+            let path = entry.path();
+            std::fs::remove_dir_all(&path).map_err(|e| io_err(&path, e))?;
+        }
+    }
+    Ok(())
 }
 
 /// The normalisers must be those the config asks for, of the checkpoint's sizes.

@@ -39,6 +39,16 @@ pub struct EvalPoint {
     pub return_std: f64,
 }
 
+/// An evaluation's `eval.csv` row.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EvalRow {
+    /// Its step and returns.
+    pub point: EvalPoint,
+    /// Episodes played.
+    pub episodes: usize,
+}
+
 /// Where the training loop is, between two updates.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -57,6 +67,11 @@ pub struct LoopState {
     pub last_eval: Option<EvalPoint>,
     /// Env step of the first evaluation at or above the target.
     pub first_step_at_target: Option<u64>,
+    /// An evaluation taken (recorded in the fields above, its `best/` decided) whose row is not
+    /// logged yet: a stop takes the evaluation under way, and the resumed run logs its row at
+    /// the next evaluation point, where an uninterrupted run logs it. (Absent when none.)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unlogged_eval: Option<EvalRow>,
     /// Wall time of the run so far, over all its sessions.
     pub wall_s: f64,
     /// Where that time went.

@@ -1,13 +1,15 @@
-//! One run of the training loop, phase by phase: start an evaluation and write the
-//! checkpoints due, collect a rollout and learn from it, take the evaluation's result, log, and
-//! finish with `summary.json`.
+//! One run of the training loop, phase by phase: at an evaluation point take the last
+//! evaluation's result, start the next evaluation and write the checkpoints due; collect a
+//! rollout and learn from it; log; and finish with `summary.json`.
 //!
-//! An evaluation runs on its own thread (see [`Evaluation`]) during the rollout and update that
-//! follow its evaluation point, and its result is taken right after that update, before the
-//! update's `train.csv` row: at a fixed point of the loop, whatever the timing, so that every
-//! log, checkpoint and resume state is what evaluating inline would have written (the logs even
-//! in the same order). A stop (at the end of an iteration) thus never finds an evaluation under
-//! way, and an update or rollout that fails takes the result first, so no evaluation is lost.
+//! An evaluation runs on its own thread (see [`Evaluation`]) from its evaluation point to the
+//! next one (or the end of the run), beside the updates in between, and its result is taken
+//! there, just before the next `last/` is written: at a fixed point of the loop, whatever the
+//! timing, so that every log, checkpoint and resume state is the same from run to run (the
+//! logs in the same order) and holds what evaluating inline would have written. A stop waits
+//! for the evaluation under way and takes it into `last/`, whose resume state keeps its row for
+//! the next evaluation point (see [`LoopState::unlogged_eval`]); a rollout or update that fails
+//! takes and logs it first, so no evaluation is lost.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -18,7 +20,7 @@ use super::progress::Progress;
 use super::{Summary, TrainError, TrainOptions, eval_seed};
 use crate::agents::{Agent, UpdateStats};
 use crate::checkpoint::{
-    self, Checkpoint, CheckpointError, CheckpointMeta, EvalPoint, LoopState, Normalizers,
+    self, Checkpoint, CheckpointError, CheckpointMeta, EvalPoint, EvalRow, LoopState, Normalizers,
     ResumeState,
 };
 use crate::collector::Collector;
@@ -46,7 +48,8 @@ pub(super) struct Run<'a> {
     collector: Collector,
     /// The evaluation envs, `None` while an evaluation has them.
     eval_venv: Option<VecEnv>,
-    /// The evaluation started at the last evaluation point, until its result is taken.
+    /// The evaluation started at the last evaluation point, until its result is taken at the
+    /// next one.
     pending: Option<PendingEval>,
     logger: RunLogger,
     state: LoopState,
@@ -139,6 +142,9 @@ impl<'a> Run<'a> {
                 state.env_steps
             )));
         }
+        // A session that quit at once (a second Ctrl-C) while a best/ candidate was staged
+        // left it behind; resuming redoes its evaluation.
+        checkpoint::remove_staged(&run_dir.join("best"))?;
         agent.load(&last).map_err(CheckpointError::from)?;
         let Normalizers { obs, reward } = checkpoint.normalizers;
         let collector = Collector::restore(venv, resume.collector, obs, reward)?;
@@ -172,23 +178,31 @@ impl<'a> Run<'a> {
         let progress = Progress::new(self.options.progress_bar, planned, self.state.env_steps);
         loop {
             if self.eval_due() {
+                // The last evaluation has had the updates since its point to play its episodes.
+                self.take_evaluation(&progress)?;
                 self.start_evaluation()?;
             }
             if self.state.env_steps >= total {
                 break;
             }
-            let learned = self.collect_and_learn();
-            // Also when the rollout or update failed: an evaluation's failure came first (at an
-            // earlier step), and its row is logged before the error ends the run.
-            self.take_evaluation(&progress)?;
-            let (stats, episodes) = learned?;
+            let (stats, episodes) = match self.collect_and_learn() {
+                Ok(learned) => learned,
+                Err(e) => {
+                    // The evaluation under way is of an earlier step: its row is logged (or
+                    // its own failure, which came first, reported) before the error ends the
+                    // run.
+                    self.take_evaluation(&progress)?;
+                    return Err(e);
+                }
+            };
             if self.state.updates.is_multiple_of(self.config.train.log_every as u64) {
                 self.log_update(&stats, &episodes)?;
             }
             progress.set(self.state.env_steps);
             if self.options.stop_requested(self.state.env_steps) {
+                let stopped = self.stop(&progress);
                 progress.finish();
-                return Err(self.stop());
+                return Err(stopped);
             }
         }
         // The final evaluation, started at this last evaluation point.
@@ -216,14 +230,18 @@ impl<'a> Run<'a> {
         debug_assert!(self.pending.is_none(), "the last evaluation's result was taken");
         let t = Instant::now();
         self.save_last()?;
+        self.state.time.io_s += t.elapsed().as_secs_f64();
         let env_steps = self.state.env_steps;
         let venv = self.eval_venv.take().expect("the evaluation envs are back");
         let obs_norm = self.collector.obs_norm.clone();
         let seed = eval_seed(self.config);
+        // Its time is the evaluation's, not io_s (an agent without a policy snapshot evaluates
+        // right here).
         let evaluation = Evaluation::start(&mut *self.agent, venv, obs_norm, seed)
             .map_err(io("starting the evaluation thread"))?;
 
         // While the evaluation plays, the checkpoints of the agent as it is now.
+        let t = Instant::now();
         let first_milestone = self.state.next_milestone;
         while self.milestones.get(self.state.next_milestone).is_some_and(|&m| env_steps >= m) {
             self.state.next_milestone += 1;
@@ -250,9 +268,17 @@ impl<'a> Run<'a> {
         Ok(())
     }
 
-    /// Takes the result of the evaluation under way, if any (waiting for it if need be), logs
-    /// it, and puts its `best/` candidate in place if it is the best so far.
+    /// Takes the result of the evaluation under way, if any, and logs it (or the one a stop
+    /// took before the run was resumed).
     fn take_evaluation(&mut self, progress: &Progress) -> Result<(), TrainError> {
+        self.settle_evaluation()?;
+        self.log_evaluation(progress)
+    }
+
+    /// Waits for the evaluation under way, if any, records its result in the loop state (to be
+    /// logged by [`Run::log_evaluation`]) and puts its `best/` candidate in place if it is the
+    /// best so far.
+    fn settle_evaluation(&mut self) -> Result<(), TrainError> {
         let Some(PendingEval { env_steps, evaluation, best_candidate }) = self.pending.take()
         else {
             return Ok(());
@@ -270,19 +296,28 @@ impl<'a> Run<'a> {
             }
         };
         let point = EvalPoint { env_steps, return_mean: result.mean(), return_std: result.std() };
-
         let t = Instant::now();
-        let episodes = result.returns.len();
-        self.logger
-            .eval(env_steps, point.return_mean, point.return_std, episodes)
-            .map_err(io("eval.csv"))?;
-        self.logger.flush().map_err(io("logs"))?;
-        progress.eval(&point, episodes);
         if self.record_eval(point) {
             best_candidate.commit()?;
         } else {
             best_candidate.discard()?;
         }
+        self.state.unlogged_eval = Some(EvalRow { point, episodes: result.returns.len() });
+        self.state.time.io_s += t.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    /// Writes the row of the evaluation taken last, if it is not logged yet.
+    fn log_evaluation(&mut self, progress: &Progress) -> Result<(), TrainError> {
+        let Some(EvalRow { point, episodes }) = self.state.unlogged_eval.take() else {
+            return Ok(());
+        };
+        let t = Instant::now();
+        self.logger
+            .eval(point.env_steps, point.return_mean, point.return_std, episodes)
+            .map_err(io("eval.csv"))?;
+        self.logger.flush().map_err(io("logs"))?;
+        progress.eval(&point, episodes);
         self.state.time.io_s += t.elapsed().as_secs_f64();
         Ok(())
     }
@@ -346,14 +381,18 @@ impl<'a> Run<'a> {
         Ok(())
     }
 
-    /// Writes `last/` and returns the [`TrainError::Stopped`] that says where it is.
-    fn stop(mut self) -> TrainError {
-        debug_assert!(self.pending.is_none(), "a stop comes after the evaluation's result");
-        let t = Instant::now();
-        if let Err(e) = self.save_last() {
+    /// Takes the evaluation under way (waiting for it), writes `last/` at this step and
+    /// returns the [`TrainError::Stopped`] that says where it is.
+    fn stop(mut self, progress: &Progress) -> TrainError {
+        if let Err(e) = self.settle_evaluation().and_then(|()| self.save_last()) {
             return e;
         }
-        self.state.time.io_s += t.elapsed().as_secs_f64();
+        // Its row goes after the checkpoint, for whoever reads the stopped run's logs: resuming
+        // cuts it off and logs it again at the next evaluation point, in the uninterrupted
+        // run's order.
+        if let Err(e) = self.log_evaluation(progress) {
+            return e;
+        }
         TrainError::Stopped {
             env_steps: self.state.env_steps,
             checkpoint: self.options.run_dir.join("last"),
