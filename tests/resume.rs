@@ -283,7 +283,7 @@ fn a_stopped_and_resumed_pendulum_run_logs_what_an_uninterrupted_one_does() {
     let steps = eval_steps(&whole);
     assert_eq!(steps, [0, 768, 1024, 1536, 2048, 2304, 2816, 3072]);
 
-    // Stopped at 1024 (before that step's milestone evaluation), then at 2304, then finished.
+    // Stopped at 1024 (before that step's milestone evaluation), at 1280, at 2304, then finished.
     let pieces = tmp("pieces");
     let out = check(&train(&config, &pieces, &["--stop-after-steps", "1000"]));
     assert!(out.contains("stopped at 1024 env steps"), "{out}");
@@ -313,6 +313,10 @@ fn a_stopped_and_resumed_pendulum_run_logs_what_an_uninterrupted_one_does() {
     append("train.csv", b"1280,garbage\n");
     append(&events_file(&pieces).file_name().unwrap().to_string_lossy(), b"torn record");
 
+    // Between two evaluation points, with the evaluation at 1024 under way.
+    let out = check(&resume(&pieces, &["--stop-after-steps", "1100"]));
+    assert!(out.contains("stopped at 1280 env steps"), "{out}");
+    assert_eq!(eval_steps(&pieces), [0, 768, 1024]);
     let out = check(&resume(&pieces, &["--stop-after-steps", "2200"]));
     assert!(out.contains("stopped at 2304 env steps"), "{out}");
     assert!(!pieces.join(".best.tmp-1").exists());
