@@ -180,8 +180,10 @@ struct TrainArgs {
     /// Override a config value, e.g. `--set agent.lr=1e-3` (repeatable; TOML values).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     overrides: Vec<String>,
-    /// Stop as Ctrl-C does (last/ written, resumable) at the first update boundary at or after
-    /// N env steps, and exit with status 0.
+    /// Stop as Ctrl-C does at the first update boundary at or after N env steps, and exit with
+    /// status 0: the evaluation under way (evaluations run beside training, each until the next
+    /// evaluation point) is waited for, and last/ is written at that boundary, which the run
+    /// resumes from (`--resume`), logging as if it had never stopped.
     #[arg(long, value_name = "N")]
     stop_after_steps: Option<u64>,
     /// No progress bar, plain log lines only.

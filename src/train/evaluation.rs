@@ -1,6 +1,7 @@
 //! An evaluation under way: started at an evaluation point on a snapshot of the policy, the
 //! observation normaliser frozen as it was then and the run's evaluation envs, it runs on its
-//! own thread while training goes on, and the loop takes its result at a fixed later point.
+//! own thread while training goes on, and the loop takes its result at a fixed later point (the
+//! next evaluation point, the end of the run, a stop or a failure).
 
 use std::io;
 use std::thread::JoinHandle;

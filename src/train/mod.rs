@@ -86,8 +86,8 @@ pub struct TrainOptions {
     pub resume: bool,
     /// Stop at the first update boundary at or after this many env steps, as on `stop`.
     pub stop_after_steps: Option<u64>,
-    /// Checked once per update: when set, training stops after writing `last/`
-    /// ([`TrainError::Stopped`]). A Ctrl-C handler sets it.
+    /// Checked once per update: when set, training stops after waiting for the evaluation
+    /// under way and writing `last/` ([`TrainError::Stopped`]). A Ctrl-C handler sets it.
     pub stop: Option<Arc<AtomicBool>>,
 }
 
