@@ -157,6 +157,21 @@ fn checkpoint_steps(checkpoint: &Path) -> u64 {
     meta["env_steps"].as_u64().unwrap()
 }
 
+/// The step of the best of `dir`'s evaluations up to `step` (the first of equal ones).
+fn best_step(dir: &Path, step: u64) -> u64 {
+    let rows: Vec<(u64, f64)> = read(&dir.join("eval.csv"))
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let cells: Vec<&str> = l.split(',').collect();
+            (cells[0].parse().unwrap(), cells[1].parse().unwrap())
+        })
+        .filter(|r| r.0 <= step)
+        .collect();
+    let highest = rows.iter().map(|r| r.1).fold(f64::NEG_INFINITY, f64::max);
+    rows.iter().find(|r| r.1 == highest).unwrap().0
+}
+
 /// Asserts that run `b` logged exactly what run `a` did (TensorBoard included) and summarised
 /// it alike.
 fn assert_same_run(a: &Path, b: &Path) {
@@ -268,14 +283,25 @@ fn a_stopped_and_resumed_pendulum_run_logs_what_an_uninterrupted_one_does() {
     let steps = eval_steps(&whole);
     assert_eq!(steps, [0, 768, 1024, 1536, 2048, 2304, 2816, 3072]);
 
-    // Stopped at 1024 (before that step's milestone evaluation), then at 2304, then finished.
+    // Stopped at 1024 (before that step's milestone evaluation), at 1280, at 2304, then finished.
     let pieces = tmp("pieces");
     let out = check(&train(&config, &pieces, &["--stop-after-steps", "1000"]));
     assert!(out.contains("stopped at 1024 env steps"), "{out}");
     assert!(out.contains(&format!("cinder train --resume {}", pieces.display())), "{out}");
     assert!(!pieces.join("summary.json").exists());
     assert_eq!(checkpoint_steps(&pieces.join("last")), 1024);
+    // The stop waited for the evaluation at 768, under way since then: last/ holds its result,
+    // with its row for the resumed run to log at the next evaluation point (1024), as the
+    // uninterrupted run does; the stopped run's eval.csv has it past the checkpoint meanwhile.
     assert_eq!(eval_steps(&pieces), [0, 768]);
+    let resume_json: serde_json::Value =
+        serde_json::from_str(&read(&pieces.join("last/resume.json"))).unwrap();
+    let loop_state = &resume_json["loop_state"];
+    assert_eq!(loop_state["last_eval"]["env_steps"], 768);
+    assert_eq!(loop_state["unlogged_eval"]["point"]["env_steps"], 768, "{loop_state}");
+    assert_eq!(checkpoint_steps(&pieces.join("best")), best_step(&pieces, 768));
+    // A best/ candidate left by a session that quit at once: resuming removes it.
+    std::fs::create_dir(pieces.join(".best.tmp-1")).unwrap();
 
     // As if the process had been killed after logging past its checkpoint: those rows go.
     let append = |file: &str, text: &[u8]| {
@@ -287,8 +313,13 @@ fn a_stopped_and_resumed_pendulum_run_logs_what_an_uninterrupted_one_does() {
     append("train.csv", b"1280,garbage\n");
     append(&events_file(&pieces).file_name().unwrap().to_string_lossy(), b"torn record");
 
+    // Between two evaluation points, with the evaluation at 1024 under way.
+    let out = check(&resume(&pieces, &["--stop-after-steps", "1100"]));
+    assert!(out.contains("stopped at 1280 env steps"), "{out}");
+    assert_eq!(eval_steps(&pieces), [0, 768, 1024]);
     let out = check(&resume(&pieces, &["--stop-after-steps", "2200"]));
     assert!(out.contains("stopped at 2304 env steps"), "{out}");
+    assert!(!pieces.join(".best.tmp-1").exists());
     check(&resume(&pieces, &[]));
     assert_same_run(&whole, &pieces);
     for d in ["best", "checkpoints/step_1024", "checkpoints/step_2048"] {

@@ -16,8 +16,14 @@ pub struct TimeBreakdown {
     pub inference_s: f64,
     /// Gradient updates.
     pub update_s: f64,
-    /// Evaluation episodes.
+    /// Evaluation episodes, on the evaluation thread (or the training thread, for an agent
+    /// without [`crate::agents::Agent::policy_snapshot`]).
     pub eval_s: f64,
+    /// Training held up by evaluation: waiting for the evaluation thread's result, or all of an
+    /// evaluation run on the training thread. What evaluation still costs the run's wall time.
+    /// (Absent from runs written before evaluation had its own thread.)
+    #[serde(default)]
+    pub eval_wait_s: f64,
     /// Checkpoints and logs.
     pub io_s: f64,
 }
@@ -31,6 +37,16 @@ pub struct EvalPoint {
     pub return_mean: f64,
     /// Std of the returns.
     pub return_std: f64,
+}
+
+/// An evaluation's `eval.csv` row.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EvalRow {
+    /// Its step and returns.
+    pub point: EvalPoint,
+    /// Episodes played.
+    pub episodes: usize,
 }
 
 /// Where the training loop is, between two updates.
@@ -51,6 +67,11 @@ pub struct LoopState {
     pub last_eval: Option<EvalPoint>,
     /// Env step of the first evaluation at or above the target.
     pub first_step_at_target: Option<u64>,
+    /// An evaluation taken (recorded in the fields above, its `best/` decided) whose row is not
+    /// logged yet: a stop takes the evaluation under way, and the resumed run logs its row at
+    /// the next evaluation point, where an uninterrupted run logs it. (Absent when none.)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unlogged_eval: Option<EvalRow>,
     /// Wall time of the run so far, over all its sessions.
     pub wall_s: f64,
     /// Where that time went.
