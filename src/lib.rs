@@ -91,6 +91,7 @@ pub mod seeding;
 pub mod train;
 pub mod yardstick;
 
+mod avx2;
 mod buffer;
 mod checks;
 mod memory;

@@ -23,6 +23,8 @@ use burn::optim::GradientsParams;
 use burn::tensor::{Tensor, TensorData};
 use serde::{Deserialize, Serialize};
 
+use crate::avx2::with_avx2;
+
 /// Adam's β₁, β₂ (the paper's and PyTorch's defaults).
 const ADAM_BETAS: (f32, f32) = (0.9, 0.999);
 /// RMSprop's smoothing constant α (PyTorch's default, the A2C paper's 0.99).
@@ -116,16 +118,20 @@ impl FusedOptimizer {
             if clip != 1.0 {
                 p.grad.iter_mut().for_each(|g| *g *= clip);
             }
-            match self.rule {
-                Rule::Adam => self.adam(k, &mut p.value, &p.grad, lr),
-                Rule::Rmsprop => self.rmsprop(k, &mut p.value, &p.grad, lr),
-            }
+            with_avx2(
+                #[inline(always)]
+                || match self.rule {
+                    Rule::Adam => self.adam(k, &mut p.value, &p.grad, lr),
+                    Rule::Rmsprop => self.rmsprop(k, &mut p.value, &p.grad, lr),
+                },
+            );
             updated.insert(p.id, p.value);
         }
         let module = module.clone().map(&mut WriteParams { updated });
         Ok((module, StepReport { grad_norm }))
     }
 
+    #[inline(always)]
     fn adam(&mut self, k: usize, theta: &mut [f32], grad: &[f32], lr: f64) {
         let (b1, b2) = ADAM_BETAS;
         let t = self.steps as i32;
@@ -142,6 +148,7 @@ impl FusedOptimizer {
         }
     }
 
+    #[inline(always)]
     fn rmsprop(&mut self, k: usize, theta: &mut [f32], grad: &[f32], lr: f64) {
         let alpha = RMSPROP_ALPHA;
         let (lr, eps) = (lr as f32, self.eps);

@@ -10,6 +10,7 @@
 use super::actor_critic::ActorCritic;
 use super::mlp::{Activation, DenseLayer};
 use super::tanh::tanh_f32;
+use crate::avx2::with_avx2;
 
 /// One MLP on the host: hidden layers with an activation each, then a linear output.
 #[derive(Debug, Clone, PartialEq)]
@@ -21,6 +22,14 @@ struct HostMlp {
 impl HostMlp {
     /// Outputs `[n, d_out]` of `x` (`[n, d_in]` row-major).
     fn forward(&self, x: &[f32]) -> Vec<f32> {
+        with_avx2(
+            #[inline(always)]
+            || self.forward_loops(x),
+        )
+    }
+
+    #[inline(always)]
+    fn forward_loops(&self, x: &[f32]) -> Vec<f32> {
         let last = self.layers.len() - 1;
         let mut h = x.to_vec();
         for (k, layer) in self.layers.iter().enumerate() {
@@ -38,6 +47,7 @@ impl HostMlp {
 
 /// `x·W + b` for every row of `x`, accumulated as rows of W scaled by x (contiguous in W's
 /// row-major `[d_in, d_out]` layout, so the inner loop vectorises).
+#[inline(always)]
 fn dense(layer: &DenseLayer, x: &[f32]) -> Vec<f32> {
     let n = x.len() / layer.d_in;
     let mut y = Vec::with_capacity(n * layer.d_out);

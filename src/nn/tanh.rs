@@ -12,6 +12,8 @@
 
 use burn::tensor::{Tensor, TensorData};
 
+use crate::avx2::with_avx2;
+
 /// Above this |x|, tanh(x) rounds to ±1 in f32 (tanh 9 = 1 − 3·10⁻⁸).
 const SATURATION: f32 = 9.0;
 /// ln 2 in two parts: k·LN2_HI is exact for the |k| ≤ 26 that occur.
@@ -52,13 +54,22 @@ pub fn tanh<const D: usize>(x: Tensor<D>) -> Tensor<D> {
     let host: Vec<f32> = x.clone().inner().into_data().try_into_vec().expect("f32 activations");
     let constant = |v: Vec<f32>| Tensor::<D>::from_data(TensorData::new(v, shape.clone()), &device);
     if !x.is_tracked() {
-        return constant(host.into_iter().map(tanh_f32).collect());
+        return constant(with_avx2(
+            #[inline(always)]
+            || host.iter().map(|&x| tanh_f32(x)).collect(),
+        ));
     }
-    // Three passes of plain maps rather than one loop of pushes: these vectorise.
-    let y: Vec<f32> = host.iter().map(|&x| tanh_f32(x)).collect();
-    let slope: Vec<f32> = y.iter().map(|&t| 1.0 - t * t).collect();
-    // The same f32 product the backend's mul forms, so that x·s + c rounds back to y.
-    let offset = y.iter().zip(&host).zip(&slope).map(|((&t, &x), &s)| t - x * s).collect();
+    let (slope, offset) = with_avx2(
+        #[inline(always)]
+        || {
+            // Three passes of plain maps rather than one loop of pushes: these vectorise.
+            let y: Vec<f32> = host.iter().map(|&x| tanh_f32(x)).collect();
+            let slope: Vec<f32> = y.iter().map(|&t| 1.0 - t * t).collect();
+            // The same f32 product the backend's mul forms, so that x·s + c rounds back to y.
+            let offset = y.iter().zip(&host).zip(&slope).map(|((&t, &x), &s)| t - x * s).collect();
+            (slope, offset)
+        },
+    );
     x * constant(slope) + constant(offset)
 }
 
@@ -93,6 +104,18 @@ mod tests {
         }
         assert_eq!(tanh_f32(f32::INFINITY), 1.0);
         assert!(tanh_f32(f32::NAN).is_nan());
+    }
+
+    /// The loop compiled for AVX2 (where this CPU has it) gives the baseline build's bits.
+    #[test]
+    fn avx2_and_baseline_tanh_agree_bit_for_bit() {
+        let xs: Vec<f32> = (0..100_003).map(|k| (k as f32 - 50_000.0) * 2.3e-4).collect();
+        let base: Vec<u32> = xs.iter().map(|&x| tanh_f32(x).to_bits()).collect();
+        let wide: Vec<u32> = with_avx2(
+            #[inline(always)]
+            || xs.iter().map(|&x| tanh_f32(x).to_bits()).collect(),
+        );
+        assert!(base == wide);
     }
 
     #[test]
