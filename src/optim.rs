@@ -30,13 +30,13 @@ const ADAM_BETAS: (f32, f32) = (0.9, 0.999);
 /// RMSprop's smoothing constant α (PyTorch's default, the A2C paper's 0.99).
 const RMSPROP_ALPHA: f32 = 0.99;
 
-/// Which update rule.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+/// Which optimiser updates the networks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
-pub enum Rule {
-    /// Adam with β = (0.9, 0.999).
+pub enum OptimizerKind {
+    /// Adam (β = 0.9, 0.999).
     Adam,
-    /// RMSprop with α = 0.99, no momentum.
+    /// RMSprop (α = 0.99, no momentum), the A2C paper's optimiser.
     Rmsprop,
 }
 
@@ -44,7 +44,7 @@ pub enum Rule {
 /// order the module visits its parameters.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FusedOptimizer {
-    rule: Rule,
+    rule: OptimizerKind,
     eps: f32,
     /// Steps taken (t).
     steps: u64,
@@ -63,7 +63,7 @@ pub struct StepReport {
 
 impl FusedOptimizer {
     /// A fresh optimiser (zero moments, t = 0) with denominator constant `eps`.
-    pub fn new(rule: Rule, eps: f64) -> Self {
+    pub fn new(rule: OptimizerKind, eps: f64) -> Self {
         FusedOptimizer { rule, eps: eps as f32, steps: 0, first: vec![], second: vec![] }
     }
 
@@ -106,7 +106,7 @@ impl FusedOptimizer {
         if self.second.is_empty() {
             let zeros = || params.iter().map(|p| vec![0.0; p.value.len()]).collect();
             self.second = zeros();
-            if self.rule == Rule::Adam {
+            if self.rule == OptimizerKind::Adam {
                 self.first = zeros();
             }
         }
@@ -121,8 +121,8 @@ impl FusedOptimizer {
             with_avx2(
                 #[inline(always)]
                 || match self.rule {
-                    Rule::Adam => self.adam(k, &mut p.value, &p.grad, lr),
-                    Rule::Rmsprop => self.rmsprop(k, &mut p.value, &p.grad, lr),
+                    OptimizerKind::Adam => self.adam(k, &mut p.value, &p.grad, lr),
+                    OptimizerKind::Rmsprop => self.rmsprop(k, &mut p.value, &p.grad, lr),
                 },
             );
             updated.insert(p.id, p.value);
@@ -259,7 +259,7 @@ mod tests {
     /// on the first step; then the same for RMSprop.
     #[test]
     fn steps_follow_the_algorithms_with_clipping() {
-        for rule in [Rule::Adam, Rule::Rmsprop] {
+        for rule in [OptimizerKind::Adam, OptimizerKind::Rmsprop] {
             let (b1, b2, alpha, eps, lr) = (0.9, 0.999, 0.99, 1e-5, 0.01);
             let mut opt = FusedOptimizer::new(rule, eps);
             let (mut net, mut grads) = net_and_grads(None);
@@ -276,12 +276,12 @@ mod tests {
                 let scale = (max_norm / (norm + 1e-6)).min(1.0);
                 let g: Vec<f64> = g.iter().map(|x| x * scale).collect();
                 let v_new: Vec<f64> = match (&v, rule) {
-                    (prev, Rule::Adam) => g
+                    (prev, OptimizerKind::Adam) => g
                         .iter()
                         .enumerate()
                         .map(|(i, x)| b2 * prev.as_ref().map_or(0.0, |p| p[i]) + (1.0 - b2) * x * x)
                         .collect(),
-                    (prev, Rule::Rmsprop) => g
+                    (prev, OptimizerKind::Rmsprop) => g
                         .iter()
                         .enumerate()
                         .map(|(i, x)| {
@@ -290,7 +290,7 @@ mod tests {
                         .collect(),
                 };
                 let expected: Vec<f64> = match rule {
-                    Rule::Adam => {
+                    OptimizerKind::Adam => {
                         let m_new: Vec<f64> = g
                             .iter()
                             .enumerate()
@@ -309,7 +309,7 @@ mod tests {
                         m = Some(m_new);
                         e
                     }
-                    Rule::Rmsprop => theta
+                    OptimizerKind::Rmsprop => theta
                         .iter()
                         .zip(&g)
                         .zip(&v_new)
@@ -342,7 +342,7 @@ mod tests {
         let x = Tensor::<2>::from_data(TensorData::new(vec![f32::INFINITY; 3], [1, 3]), &device);
         let grads = net.b.forward(net.a.forward(x)).sum().backward();
         let grads = GradientsParams::from_grads(grads, &net);
-        let mut opt = FusedOptimizer::new(Rule::Adam, 1e-5);
+        let mut opt = FusedOptimizer::new(OptimizerKind::Adam, 1e-5);
         let before = opt.clone();
         assert!(opt.step(&net, grads, 0.1, Some(0.5)).is_err());
         assert_eq!(opt, before);
@@ -351,7 +351,7 @@ mod tests {
     #[test]
     fn the_state_round_trips_through_json_exactly() {
         let (net, grads) = net_and_grads(None);
-        let mut opt = FusedOptimizer::new(Rule::Adam, 1e-5);
+        let mut opt = FusedOptimizer::new(OptimizerKind::Adam, 1e-5);
         opt.step(&net, grads, 3e-4, Some(0.5)).unwrap();
         let text = serde_json::to_string(&opt).unwrap();
         let back: FusedOptimizer = serde_json::from_str(&text).unwrap();

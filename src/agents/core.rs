@@ -11,23 +11,14 @@ use burn::store::ModuleRecord;
 use burn::tensor::{Device, Tensor, TensorData};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 use super::{AgentError, CorePolicy, PolicyStep};
 use crate::checks::Checks;
 use crate::envs::EnvSpec;
 use crate::nn::{ActorCritic, DiagGaussian, HostActorCritic, NetConfig};
-use crate::optim::{FusedOptimizer, Rule};
-
-/// Which optimiser updates the networks.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename_all = "lowercase")]
-pub enum OptimizerKind {
-    /// Adam (β = 0.9, 0.999).
-    Adam,
-    /// RMSprop (α = 0.99, no momentum), the A2C paper's optimiser.
-    Rmsprop,
-}
+pub use crate::optim::OptimizerKind;
+use crate::optim::FusedOptimizer;
 
 /// Optimiser settings shared by both algorithms.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -75,15 +66,11 @@ impl AgentCore {
         let device = training_device();
         let mut init_rng = ChaCha8Rng::seed_from_u64(init_seed);
         let model = ActorCritic::new(spec, net, &device, &mut init_rng);
-        let rule = match settings.kind {
-            OptimizerKind::Adam => Rule::Adam,
-            OptimizerKind::Rmsprop => Rule::Rmsprop,
-        };
         let inference = HostActorCritic::from_model(&model);
         AgentCore {
             model,
             inference,
-            optimizer: FusedOptimizer::new(rule, settings.eps),
+            optimizer: FusedOptimizer::new(settings.kind, settings.eps),
             max_grad_norm: settings.max_grad_norm,
             rng: ChaCha8Rng::seed_from_u64(policy_seed),
             obs_dim: spec.obs_dim,
