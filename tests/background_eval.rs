@@ -88,7 +88,11 @@ fn json(path: &Path) -> serde_json::Value {
 
 /// Trains the config's agent (wrapped in [`Inline`] if `inline`) into `dir`.
 fn train(dir: &Path, inline: bool) -> serde_json::Value {
-    let config = config();
+    train_config(dir, inline, &config())
+}
+
+fn train_config(dir: &Path, inline: bool, config: &Config) -> serde_json::Value {
+    let config = config.clone();
     let venv = build_venv(&config, config.env.n_envs).unwrap();
     let eval_venv = build_venv(&config, config.eval.episodes).unwrap();
     let agent = config.agent.build(venv.spec(), &config.nn, config.train.seed);
@@ -213,7 +217,16 @@ fn evaluation_on_its_own_thread_writes_what_inline_evaluation_does() {
     let time = &summary_inline["time"];
     assert_eq!(time["eval_wait_s"], time["eval_s"]);
     assert!(summary_bg["time"]["eval_s"].as_f64().unwrap() > 0.0);
-    for dir in [background, inline] {
+
+    // `eval.background = false` evaluates a built-in agent on the training thread: the same.
+    let off = scratch("off");
+    let config_off = Config::parse(CONFIG, "test config", &["eval.background=false".into()]);
+    let summary_off = train_config(&off, false, &config_off.unwrap());
+    assert_eq!(read(&off.join("eval.csv")), read(&inline.join("eval.csv")), "eval.csv");
+    assert_eq!(train_csv_without_wall_clock(&off), train_csv_without_wall_clock(&inline));
+    assert_eq!(scalars(&off), scalars(&inline), "TensorBoard scalars, in order");
+    assert_eq!(summary_off["time"]["eval_wait_s"], summary_off["time"]["eval_s"]);
+    for dir in [background, inline, off] {
         std::fs::remove_dir_all(dir).unwrap();
     }
 }

@@ -17,8 +17,8 @@ use super::{AgentError, CorePolicy, PolicyStep};
 use crate::checks::Checks;
 use crate::envs::EnvSpec;
 use crate::nn::{ActorCritic, DiagGaussian, HostActorCritic, NetConfig};
-pub use crate::optim::OptimizerKind;
 use crate::optim::FusedOptimizer;
+pub use crate::optim::OptimizerKind;
 
 /// Optimiser settings shared by both algorithms.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -111,11 +111,16 @@ pub struct EvalConfig {
     pub every: u64,
     /// Episodes per evaluation, each on its own env copy with its own seed.
     pub episodes: usize,
+    /// Play each evaluation on a thread of its own, beside the training up to the next
+    /// evaluation point (false: on the training thread, with all of `env.threads`). Results
+    /// are the same either way; off can be faster where two busy cores slow each other down
+    /// (docs/benchmarks.md, issue 12).
+    pub background: bool,
 }
 
 impl Default for EvalConfig {
     fn default() -> Self {
-        EvalConfig { every: 10_000, episodes: 20 }
+        EvalConfig { every: 10_000, episodes: 20, background: true }
     }
 }
 

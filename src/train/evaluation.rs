@@ -33,14 +33,15 @@ pub(super) struct Outcome {
 impl Evaluation {
     /// Starts evaluating `agent`'s deterministic policy as it is now on `venv` (reset from
     /// `seed`), with observations normalised by `obs_norm`: on a thread of its own if the agent
-    /// gives a policy snapshot, else right away on this thread.
+    /// gives a policy snapshot and `background` is on, else right away on this thread.
     pub(super) fn start(
         agent: &mut dyn Agent,
         mut venv: VecEnv,
         obs_norm: Option<ObsNormalizer>,
         seed: u64,
+        background: bool,
     ) -> io::Result<Self> {
-        let Some(mut policy) = agent.policy_snapshot() else {
+        let Some(mut policy) = agent.policy_snapshot().filter(|_| background) else {
             let t = Instant::now();
             let result = evaluate(agent, &mut venv, obs_norm.as_ref(), seed);
             return Ok(Evaluation::Done(Outcome { venv, result, compute: t.elapsed() }));

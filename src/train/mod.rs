@@ -30,11 +30,15 @@ pub fn build_venv(config: &Config, n: usize) -> Result<VecEnv, EnvError> {
     VecEnv::new(make_many(&config.env.id, n)?, config.env.resolved_threads())
 }
 
-/// The threads stepping a run's evaluation copies: evaluation runs beside training, so it gets
-/// the threads of `env.threads` that the training copies leave (a copy is stepped by one thread
-/// at a time), and at least one. Results do not depend on it.
+/// The threads stepping a run's evaluation copies: evaluation in the background runs beside
+/// training, so it gets the threads of `env.threads` that the training copies leave (a copy is
+/// stepped by one thread at a time), and at least one; inline, it has them all. Results do not
+/// depend on it.
 fn eval_threads(config: &Config) -> usize {
     let threads = config.env.resolved_threads();
+    if !config.eval.background {
+        return threads;
+    }
     threads.saturating_sub(threads.min(config.env.n_envs)).max(1)
 }
 

@@ -237,7 +237,8 @@ impl<'a> Run<'a> {
         let seed = eval_seed(self.config);
         // Its time is the evaluation's, not io_s (an agent without a policy snapshot evaluates
         // right here).
-        let evaluation = Evaluation::start(&mut *self.agent, venv, obs_norm, seed)
+        let background = self.config.eval.background;
+        let evaluation = Evaluation::start(&mut *self.agent, venv, obs_norm, seed, background)
             .map_err(io("starting the evaluation thread"))?;
 
         // While the evaluation plays, the checkpoints of the agent as it is now.
