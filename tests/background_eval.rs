@@ -5,6 +5,8 @@
 
 use std::path::{Path, PathBuf};
 
+mod support;
+
 use cinder::Rollout;
 use cinder::agents::{Agent, AgentError, PolicySnapshot, PolicyStep, UpdateStats};
 use cinder::collector::Collector;
@@ -134,29 +136,11 @@ fn scalars(dir: &Path) -> Vec<(String, i64, u32)> {
         .collect()
 }
 
-/// Asserts that two checkpoints hold the same agent (burn's files hold random parameter ids,
-/// so the agents are compared by their actions and next update, not the bytes).
+/// Asserts that two checkpoints hold the same agent, written with the same config.
 fn assert_same_checkpoint(a: &Path, b: &Path) {
-    for file in ["normalizers.json", "meta.json", "rng.json", "config.toml"] {
-        assert_eq!(read(&a.join(file)), read(&b.join(file)), "{}", b.join(file).display());
-    }
-    let config = config();
-    let venv = build_venv(&config, config.env.n_envs).unwrap();
-    let spec = venv.spec().clone();
-    let load = |dir: &Path| {
-        let mut agent = config.agent.build(&spec, &config.nn, config.train.seed);
-        agent.load(dir).unwrap();
-        agent
-    };
-    let (mut agent_a, mut agent_b) = (load(a), load(b));
-    let obs: Vec<f32> = (0..3 * spec.obs_dim).map(|i| (i as f32 * 0.37).sin()).collect();
-    assert_eq!(agent_a.act(&obs, true), agent_b.act(&obs, true), "{}", b.display());
-    assert_eq!(agent_a.act(&obs, false), agent_b.act(&obs, false), "{}", b.display());
-    let mut collector = Collector::new(venv, 5, None, None).unwrap();
-    let (rollout, _) = collector.collect(agent_a.as_mut(), config.agent.n_steps()).unwrap();
-    let (update_a, update_b) =
-        (agent_a.learn(&rollout, 0.5).unwrap(), agent_b.learn(&rollout, 0.5).unwrap());
-    assert_eq!(update_a, update_b, "{}: next update", b.display());
+    let config = |dir: &Path| read(&dir.join("config.toml"));
+    assert_eq!(config(a), config(b), "{}", b.join("config.toml").display());
+    support::assert_same_checkpoint(a, b);
 }
 
 /// `eval.csv` rows as (env_steps, return_mean).
