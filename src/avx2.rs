@@ -3,7 +3,7 @@
 //! Why: the release build targets baseline x86-64 (SSE2, 4 f32 lanes), so the host loops of
 //! the learner (tanh, the inference copy, the fused optimiser) vectorise 4 wide. Compiled for
 //! AVX2 they run 8 wide: tanh over a `[64, 64]` activation takes 2.9 µs instead of 5.6 µs
-//! (docs/benchmarks.md, issue 12). The results are the same bits either way: these loops are
+//! (docs/benchmarks.md). The results are the same bits either way: these loops are
 //! IEEE additions, multiplications, divisions, square roots and bit operations, which round
 //! the same in every lane width, and Rust never fuses a multiply and an add on its own (FMA is
 //! not enabled here).

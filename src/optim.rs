@@ -5,7 +5,7 @@
 //! Walker2d actor-critic), its per-tensor steps cost about 13 tensor ops each plus the ~40 ops
 //! of the norm and the clip, and each op's fixed cost dwarfs its arithmetic. Here every
 //! gradient is read to the host once, the norm, clip and update run as plain loops the compiler
-//! vectorises, and each parameter is written back once (docs/benchmarks.md, issue 12).
+//! vectorises, and each parameter is written back once (docs/benchmarks.md).
 //!
 //! Adam (Kingma & Ba 2015, Algorithm 1, in PyTorch's arrangement of the bias corrections):
 //!

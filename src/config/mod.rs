@@ -114,7 +114,7 @@ pub struct EvalConfig {
     /// Play each evaluation on a thread of its own, beside the training up to the next
     /// evaluation point (false: on the training thread, with all of `env.threads`). Results
     /// are the same either way; off can be faster where two busy cores slow each other down
-    /// (docs/benchmarks.md, issue 12).
+    /// (docs/benchmarks.md).
     pub background: bool,
 }
 

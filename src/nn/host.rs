@@ -4,7 +4,7 @@
 //! Why not the burn module without autodiff: a batch-1 forward of both Walker2d networks
 //! (about 11k multiply-adds) is 8–9 µs through burn-flex, most of it per-op overhead, and a
 //! million-step run makes a million of them; these loops take a fraction of that
-//! (docs/benchmarks.md, issue 12). The numbers agree with the module's forward to f32 rounding
+//! (docs/benchmarks.md). The numbers agree with the module's forward to f32 rounding
 //! (test below), not bit for bit: the sums run in another order.
 
 use super::actor_critic::ActorCritic;

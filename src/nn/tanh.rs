@@ -4,7 +4,7 @@
 //! Why: burn-flex evaluates `tanh` element by element through libm's `tanhf` (8.8 ns per
 //! element here) and `sigmoid` through `expf` (4.4 ns), and burn-autodiff's backward of either
 //! evaluates it a second time; the four hidden activations were the costliest ops of a PPO
-//! minibatch update (docs/benchmarks.md, issue 12).
+//! minibatch update (docs/benchmarks.md).
 //!
 //! tanh|x| = −m / (2 + m) with m = expm1(−2|x|) ∈ (−1, 0], which has no cancellation for small
 //! |x|; expm1 is reduced to v = k·ln 2 + r, |r| ≤ ln 2 / 2, as expm1(v) = 2ᵏ·expm1(r) + (2ᵏ − 1),

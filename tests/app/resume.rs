@@ -7,13 +7,11 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-mod support;
-
+use crate::support::assert_same_checkpoint;
 use cinder::envs::{Env, Pendulum, Walker2d, Walker2dModel};
 use cinder::logger::tensorboard::read_scalars;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use support::assert_same_checkpoint;
 
 /// PPO on Pendulum, small enough for a test: batch 256, evaluations off the batch grid (every
 /// 700 steps) and at two milestones.

@@ -24,12 +24,12 @@ use std::time::{Duration, Instant};
 
 use clap::Args;
 
-use crate::cli::{chosen_eval_seed, eval_line};
+use crate::eval::{chosen_eval_seed, eval_line};
 use canvas::{Image, text_scale};
 use cinder::checkpoint::Checkpoint;
 use encode::{FrameSink, Output};
 use record::Played;
-use scene::{Scene, gymnasium_look, scene_for};
+use scene::Scene;
 
 /// `cinder render`'s command line.
 #[derive(Debug, Args)]
@@ -277,4 +277,52 @@ impl Movie<'_> {
             }
         }
     }
+}
+
+/// How Gymnasium 1.1.1 shows an env: its `rgb_array` frame size and `render_fps`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Look {
+    /// Frame width in pixels.
+    pub width: u32,
+    /// Frame height in pixels.
+    pub height: u32,
+    /// Frames per second of simulated time (one frame a step).
+    pub fps: f64,
+}
+
+/// Gymnasium's look of `env_id`, for the envs `cinder render` draws.
+pub fn gymnasium_look(env_id: &str) -> Result<Look, String> {
+    match env_id {
+        "Pendulum-v1" => Ok(Look { width: 500, height: 500, fps: 30.0 }),
+        // dt = 0.002 s × frame_skip 4: 125 steps a second.
+        "Walker2d-v4" => Ok(Look { width: 480, height: 480, fps: 125.0 }),
+        other => Err(cannot_draw(other)),
+    }
+}
+
+/// A scene drawing `env_id` into `width × height` frames; `fast` trades MuJoCo's shadow and
+/// anti-aliasing quality for speed (Pendulum-v1 is fast as it is).
+pub fn scene_for(
+    env_id: &str,
+    width: u32,
+    height: u32,
+    fast: bool,
+) -> Result<Box<dyn Scene>, String> {
+    match env_id {
+        "Pendulum-v1" => Ok(Box::new(pendulum::PendulumScene::new(width, height)?)),
+        #[cfg(feature = "render")]
+        "Walker2d-v4" => Ok(Box::new(walker2d::Walker2dScene::new(width, height, fast)?)),
+        #[cfg(not(feature = "render"))]
+        "Walker2d-v4" => {
+            let _ = fast;
+            Err("Walker2d-v4 frames need MuJoCo's renderer: build cinder with the `render` cargo \
+                 feature (on by default)"
+                .into())
+        }
+        other => Err(cannot_draw(other)),
+    }
+}
+
+fn cannot_draw(env_id: &str) -> String {
+    format!("cinder render cannot draw {env_id} (it draws Pendulum-v1 and Walker2d-v4)")
 }

@@ -2,10 +2,8 @@
 //! `tests/fixtures/` replayed from their recorded initial state, bit for bit; and the model's
 //! facts (`tests/fixtures/REFERENCE_SUITE.md`).
 
-mod mujoco_suite;
-
+use crate::mujoco_suite::{Start, assert_reset_distribution, replay, traces, uniform};
 use cinder::envs::{Env, EnvError, Hopper, HopperModel, Walker2dModel, make_many};
-use mujoco_suite::{Start, assert_reset_distribution, replay, traces, uniform};
 
 fn model() -> HopperModel {
     HopperModel::load_default().expect("run scripts/setup_mujoco.sh")

@@ -3,6 +3,7 @@
 
 mod bench;
 mod cli;
+mod eval;
 mod plot;
 mod render;
 mod report;
@@ -14,7 +15,7 @@ use std::process::ExitCode;
 use clap::{CommandFactory, Parser};
 
 /// mimalloc rather than glibc's malloc: the learner's many short-lived tensors made
-/// allocation a quarter of a PPO update's time (docs/benchmarks.md, issue 12). A library user
+/// allocation a quarter of a PPO update's time (docs/benchmarks.md). A library user
 /// chooses their own allocator the same way.
 #[global_allocator]
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;

@@ -3,8 +3,9 @@
 //! its recorded state (by both start paths), the spec and model facts of
 //! `tests/fixtures/REFERENCE_SUITE.md`, and the reset distribution, checked statistically.
 
-mod mujoco_suite;
-
+use crate::mujoco_suite::{
+    Noise, Start, assert_reset_distribution, normal, replay, traces, uniform,
+};
 use cinder::envs::mujoco::{MujocoEnv, MujocoModel, MujocoTask};
 use cinder::envs::{
     AntTask, Env, EnvError, HalfCheetahTask, HumanoidStandupTask, HumanoidTask,
@@ -12,7 +13,6 @@ use cinder::envs::{
     make_many,
 };
 use mujoco_rs::prelude::MjtIntegrator;
-use mujoco_suite::{Noise, Start, assert_reset_distribution, normal, replay, traces, uniform};
 
 /// Resets per reset-distribution test.
 const RESETS: usize = 4000;

@@ -3,8 +3,8 @@
 
 use std::io::IsTerminal as _;
 
-use super::pool::{Job, PoolOptions};
-use super::spec::SweepSpec;
+use std::path::Path;
+
 use super::state::RunState;
 
 /// The sweep's progress: a bar over the env steps of every run of the sweep.
@@ -15,11 +15,11 @@ pub struct SweepProgress {
 }
 
 impl SweepProgress {
-    /// A bar if stderr is a terminal, starting at the runs already done.
-    pub fn new(spec: &SweepSpec, options: &PoolOptions) -> Self {
-        let steps_per_run = spec.total_steps;
+    /// A bar over `total_runs` runs of `steps_per_run` env steps each if stderr is a
+    /// terminal, starting at the `done_before` runs already done.
+    pub fn new(steps_per_run: u64, total_runs: usize, done_before: usize) -> Self {
         let bar = std::io::stderr().is_terminal().then(|| {
-            let bar = indicatif::ProgressBar::new(steps_per_run * options.total_runs as u64);
+            let bar = indicatif::ProgressBar::new(steps_per_run * total_runs as u64);
             bar.set_style(
                 indicatif::ProgressStyle::with_template(
                     "{elapsed_precise} [{bar:30}] {pos}/{len} env steps, ETA {eta} {msg}",
@@ -27,10 +27,10 @@ impl SweepProgress {
                 .expect("valid template")
                 .progress_chars("=> "),
             );
-            bar.set_position(steps_per_run * options.done_before as u64);
+            bar.set_position(steps_per_run * done_before as u64);
             bar
         });
-        SweepProgress { bar, total_runs: options.total_runs, steps_per_run }
+        SweepProgress { bar, total_runs, steps_per_run }
     }
 
     /// Runs in the whole sweep.
@@ -38,13 +38,13 @@ impl SweepProgress {
         self.total_runs
     }
 
-    /// Moves the bar: `done` runs finished, `active` in progress.
-    pub fn tick<'a>(&self, active: impl Iterator<Item = &'a Job>, done: usize) {
+    /// Moves the bar: `done` runs finished, those in the `active` run directories in progress.
+    pub fn tick<'a>(&self, active: impl Iterator<Item = &'a Path>, done: usize) {
         let Some(bar) = &self.bar else { return };
         let (mut running, mut steps) = (0, 0);
-        for job in active {
+        for dir in active {
             running += 1;
-            steps += RunState::steps_in(&job.dir).min(self.steps_per_run);
+            steps += RunState::steps_in(dir).min(self.steps_per_run);
         }
         bar.set_position(done as u64 * self.steps_per_run + steps);
         bar.set_message(format!("({done} of {} runs done, {running} running)", self.total_runs));

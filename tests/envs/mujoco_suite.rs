@@ -6,9 +6,6 @@
 //! NumPy's random streams are not reproduced, so each episode starts from the `init` state the
 //! trace recorded; the reset distribution is checked statistically instead
 //! ([`assert_reset_distribution`]).
-//!
-//! Each test crate uses part of this module.
-#![allow(dead_code)]
 
 use std::collections::BTreeMap;
 use std::fs::File;

@@ -1,4 +1,4 @@
-//! What several test targets share: comparing two checkpoints' agents.
+//! What the library and app test targets share: comparing two checkpoints' agents.
 
 use std::path::Path;
 

@@ -5,8 +5,6 @@
 
 use std::path::{Path, PathBuf};
 
-mod support;
-
 use cinder::Rollout;
 use cinder::agents::{Agent, AgentError, PolicySnapshot, PolicyStep, UpdateStats};
 use cinder::collector::Collector;
@@ -140,7 +138,7 @@ fn scalars(dir: &Path) -> Vec<(String, i64, u32)> {
 fn assert_same_checkpoint(a: &Path, b: &Path) {
     let config = |dir: &Path| read(&dir.join("config.toml"));
     assert_eq!(config(a), config(b), "{}", b.join("config.toml").display());
-    support::assert_same_checkpoint(a, b);
+    crate::support::assert_same_checkpoint(a, b);
 }
 
 /// `eval.csv` rows as (env_steps, return_mean).

@@ -13,7 +13,7 @@ use plotters::style::{FontStyle, register_font};
 use crate::report::{RunGroup, aggregate, seeds};
 
 /// The embedded font (DejaVu Sans, Bitstream Vera license: `assets/fonts/DejaVuSans-LICENSE.txt`).
-const FONT_BYTES: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
+const FONT_BYTES: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
 /// The family name the plots ask for.
 const FONT: &str = "sans-serif";
 const SIZE: (u32, u32) = (900, 540);

@@ -12,6 +12,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Duration;
 
+use super::progress::SweepProgress;
 use super::spec::{RunSpec, SweepSpec};
 use super::state::{self, LOG_FILE, RunState};
 
@@ -74,7 +75,7 @@ pub fn run_pool(
 ) -> Result<PoolOutcome, String> {
     let signals = count_signals()?;
     let exe = std::env::current_exe().map_err(|e| format!("finding the cinder binary: {e}"))?;
-    let display = super::progress::SweepProgress::new(spec, options);
+    let display = SweepProgress::new(spec.total_steps, options.total_runs, options.done_before);
     let (mut queue, mut active) = (jobs.into_iter(), Vec::<Active>::new());
     let (mut outcome, mut forwarded) = (PoolOutcome::default(), 0);
     let mut done = options.done_before;
@@ -107,7 +108,7 @@ pub fn run_pool(
             }
         }
         active = still;
-        display.tick(active.iter().map(|a| &a.job), done);
+        display.tick(active.iter().map(|a| a.job.dir.as_path()), done);
     }
     display.finish();
     // A signal between two runs stops the sweep as well, with no child to forward it to.
@@ -116,12 +117,7 @@ pub fn run_pool(
 }
 
 /// Notes how `job` ended; 1 if it finished, else 0.
-fn record(
-    job: &Job,
-    outcome: &mut PoolOutcome,
-    display: &super::progress::SweepProgress,
-    n: usize,
-) -> usize {
+fn record(job: &Job, outcome: &mut PoolOutcome, display: &SweepProgress, n: usize) -> usize {
     let name = job.run.name();
     match RunState::of(&job.dir) {
         RunState::Done => {

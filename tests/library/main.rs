@@ -1,0 +1,13 @@
+//! The library through its public API, as another crate uses it: training, checkpoints,
+//! evaluation, configs, and the shape of the source.
+
+#[path = "../support.rs"]
+mod support;
+
+mod api;
+mod architecture;
+mod background_eval;
+mod checkpoint;
+mod config;
+mod config_keys;
+mod eval;
