@@ -17,6 +17,9 @@
 //! `default-features = false` cinder needs no MuJoCo library and no environment variables:
 //! Pendulum-v1 and envs of your own.
 //!
+//! Drawing states as frames ([`render`]) needs the `render` feature, on by default: each
+//! registry entry says how its env looks and which scene draws it.
+//!
 //! # Linking MuJoCo in a dependent crate
 //!
 //! cinder's own binaries find `libmujoco.so` through an rpath its build script embeds; an rpath
@@ -55,6 +58,7 @@ pub mod mujoco;
 mod pendulum;
 #[cfg(feature = "mujoco")]
 mod reacher;
+pub mod render;
 #[cfg(feature = "mujoco")]
 mod swimmer;
 mod vec_env;
@@ -320,33 +324,63 @@ pub enum EnvBuild {
     FeatureDisabled(&'static str),
 }
 
-/// An env [`make_many`] builds by id.
+/// An env [`make_many`] builds by id, with everything a program showing it needs to know.
 #[derive(Debug, Clone, Copy)]
 pub struct EnvEntry {
     /// Gymnasium id.
     pub id: &'static str,
     /// How this build makes it.
     pub build: EnvBuild,
+    /// How it looks and what draws it; `None` for an env cinder cannot draw yet.
+    pub render: Option<render::RenderEntry>,
 }
 
 /// The registry entry of a MuJoCo task (a [`mujoco::MujocoTask`] type), which needs the
 /// `mujoco` feature: without it the task's path is never resolved.
 macro_rules! mujoco_entry {
     ($id:literal, $task:ty) => {
+        mujoco_entry!($id, $task, None)
+    };
+    ($id:literal, $task:ty, $render:expr) => {
         EnvEntry {
             id: $id,
             #[cfg(feature = "mujoco")]
             build: EnvBuild::Ready(mujoco::MujocoEnv::<$task>::make_many),
             #[cfg(not(feature = "mujoco"))]
             build: EnvBuild::FeatureDisabled("mujoco"),
+            render: $render,
         }
     };
 }
 
 /// Every env cinder knows: adding one is a file with the env and an entry here.
 pub const REGISTRY: &[EnvEntry] = &[
-    EnvEntry { id: "Pendulum-v1", build: EnvBuild::Ready(make_defaults::<Pendulum>) },
-    mujoco_entry!("Walker2d-v4", walker2d::Walker2dTask),
+    EnvEntry {
+        id: "Pendulum-v1",
+        build: EnvBuild::Ready(make_defaults::<Pendulum>),
+        // 500 × 500 at Gymnasium's render_fps 30.
+        render: render::render_entry!(
+            500,
+            500,
+            30.0,
+            "render",
+            feature = "render",
+            render::pendulum::PendulumScene::make
+        ),
+    },
+    // Rendered frames: 480 × 480; dt = 0.002 s × frame_skip 4 is 125 steps a second.
+    mujoco_entry!(
+        "Walker2d-v4",
+        walker2d::Walker2dTask,
+        render::render_entry!(
+            480,
+            480,
+            125.0,
+            "mujoco and render",
+            all(feature = "render", feature = "mujoco"),
+            render::walker2d::Walker2dScene::make
+        )
+    ),
     mujoco_entry!("Hopper-v4", hopper::HopperTask),
     mujoco_entry!("HalfCheetah-v4", half_cheetah::HalfCheetahTask),
     mujoco_entry!("Swimmer-v4", swimmer::SwimmerTask),
@@ -369,6 +403,11 @@ fn make_defaults<E: Env + Default + 'static>(n: usize) -> Result<Vec<Box<dyn Env
 /// The registry entry of `id`, whether or not this build can make it.
 pub fn find_env(id: &str) -> Option<&'static EnvEntry> {
     REGISTRY.iter().find(|entry| entry.id == id)
+}
+
+/// Ids of the envs whose entry says how they look (drawn in builds with their features).
+pub fn drawable_ids() -> Vec<&'static str> {
+    REGISTRY.iter().filter(|entry| entry.render.is_some()).map(|entry| entry.id).collect()
 }
 
 /// Ids [`make_many`] builds in this build (the [`REGISTRY`] minus envs of disabled features).

@@ -236,7 +236,7 @@ fn bad_input_fails_in_one_line_and_writes_nothing() {
         .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success() && stderr.contains("apt-get install ffmpeg"), "{stderr}");
-    #[cfg(feature = "render")]
+    #[cfg(all(feature = "render", feature = "mujoco"))]
     {
         // No EGL vendor for glvnd to load: Walker2d-v4 frames cannot be drawn.
         let out = Command::new(env!("CARGO_BIN_EXE_cinder"))

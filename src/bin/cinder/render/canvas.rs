@@ -1,29 +1,24 @@
-//! RGB images, tiling, and the text overlay drawn in an embedded 8x8 bitmap font.
+//! Tiling env frames side by side, and the text overlay drawn on them in an embedded 8x8
+//! bitmap font.
 
+use cinder::envs::render::Frame;
 use font8x8::legacy::BASIC_LEGACY;
-
-/// An 8-bit RGB image, rows top to bottom, 3 bytes a pixel.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Image {
-    /// Width in pixels.
-    pub width: u32,
-    /// Height in pixels.
-    pub height: u32,
-    /// `height × width × 3` bytes.
-    pub rgb: Vec<u8>,
-}
 
 /// Side of a glyph of [`BASIC_LEGACY`] in font pixels.
 const GLYPH: u32 = 8;
 
-impl Image {
-    /// A black image.
-    pub fn new(width: u32, height: u32) -> Self {
-        Image { width, height, rgb: vec![0; (width * height * 3) as usize] }
-    }
+/// What the app draws on frames besides the env.
+pub trait Canvas {
+    /// Copies `tile` (of this frame's height) in with its left edge at column `x0`.
+    fn blit(&mut self, tile: &Frame, x0: u32);
+    /// Writes `lines` in black on a translucent white box at the top left corner, with font
+    /// pixels `scale` image pixels wide; characters outside ASCII show as `?`, and lines too
+    /// long for the image lose their beginning (`..` marks the cut).
+    fn overlay(&mut self, lines: &[String], scale: u32);
+}
 
-    /// Copies `tile` (of this image's height) in with its left edge at column `x0`.
-    pub fn blit(&mut self, tile: &Image, x0: u32) {
+impl Canvas for Frame {
+    fn blit(&mut self, tile: &Frame, x0: u32) {
         let (row, tile_row) = ((self.width * 3) as usize, (tile.width * 3) as usize);
         for y in 0..tile.height.min(self.height) as usize {
             let at = y * row + (x0 * 3) as usize;
@@ -31,10 +26,7 @@ impl Image {
         }
     }
 
-    /// Writes `lines` in black on a translucent white box at the top left corner, with font
-    /// pixels `scale` image pixels wide; characters outside ASCII show as `?`, and lines too
-    /// long for the image lose their beginning (`..` marks the cut).
-    pub fn overlay(&mut self, lines: &[String], scale: u32) {
+    fn overlay(&mut self, lines: &[String], scale: u32) {
         let (pad, cell) = (2 * scale, GLYPH * scale);
         let max_chars = (self.width.saturating_sub(2 * pad) / cell) as usize;
         let lines: Vec<String> = lines.iter().map(|l| fit(l, max_chars)).collect();
@@ -43,41 +35,41 @@ impl Image {
         let box_h = (lines.len() as u32 * (cell + scale) + 2 * pad).min(self.height);
         for y in 0..box_h {
             for x in 0..box_w {
-                self.blend_white(x, y);
+                blend_white(self, x, y);
             }
         }
         for (i, line) in lines.iter().enumerate() {
             let top = pad + i as u32 * (cell + scale);
             for (j, c) in line.chars().enumerate() {
-                self.glyph(c, pad + j as u32 * cell, top, scale);
+                glyph(self, c, pad + j as u32 * cell, top, scale);
             }
         }
     }
+}
 
-    /// Mixes pixel (x, y) 3:1 with white.
-    fn blend_white(&mut self, x: u32, y: u32) {
-        let at = ((y * self.width + x) * 3) as usize;
-        for v in &mut self.rgb[at..at + 3] {
-            *v = ((*v as u16 + 3 * 255) / 4) as u8;
-        }
+/// Mixes pixel (x, y) 3:1 with white.
+fn blend_white(frame: &mut Frame, x: u32, y: u32) {
+    let at = ((y * frame.width + x) * 3) as usize;
+    for v in &mut frame.rgb[at..at + 3] {
+        *v = ((*v as u16 + 3 * 255) / 4) as u8;
     }
+}
 
-    /// Draws character `c` in black with its top left corner at (x0, y0).
-    fn glyph(&mut self, c: char, x0: u32, y0: u32, scale: u32) {
-        let bitmap = BASIC_LEGACY[if c.is_ascii() { c as usize } else { '?' as usize }];
-        for (row, bits) in bitmap.iter().enumerate() {
-            for col in 0..GLYPH {
-                // Bit 0 is the glyph's leftmost pixel.
-                if bits >> col & 1 == 0 {
-                    continue;
-                }
-                for dy in 0..scale {
-                    for dx in 0..scale {
-                        let (x, y) = (x0 + col * scale + dx, y0 + row as u32 * scale + dy);
-                        if x < self.width && y < self.height {
-                            let at = ((y * self.width + x) * 3) as usize;
-                            self.rgb[at..at + 3].fill(0);
-                        }
+/// Draws character `c` in black with its top left corner at (x0, y0).
+fn glyph(frame: &mut Frame, c: char, x0: u32, y0: u32, scale: u32) {
+    let bitmap = BASIC_LEGACY[if c.is_ascii() { c as usize } else { '?' as usize }];
+    for (row, bits) in bitmap.iter().enumerate() {
+        for col in 0..GLYPH {
+            // Bit 0 is the glyph's leftmost pixel.
+            if bits >> col & 1 == 0 {
+                continue;
+            }
+            for dy in 0..scale {
+                for dx in 0..scale {
+                    let (x, y) = (x0 + col * scale + dx, y0 + row as u32 * scale + dy);
+                    if x < frame.width && y < frame.height {
+                        let at = ((y * frame.width + x) * 3) as usize;
+                        frame.rgb[at..at + 3].fill(0);
                     }
                 }
             }
@@ -113,7 +105,7 @@ mod tests {
 
     #[test]
     fn overlay_draws_dark_text_on_a_light_box() {
-        let mut image = Image::new(100, 40);
+        let mut image = Frame::new(100, 40);
         image.overlay(&["Hi".to_string()], 1);
         // The box lightens the black image; the glyphs stay black.
         assert_eq!(image.rgb[0], 191);
@@ -124,8 +116,8 @@ mod tests {
 
     #[test]
     fn blit_places_a_tile_at_its_column() {
-        let mut canvas = Image::new(4, 2);
-        let tile = Image { width: 2, height: 2, rgb: vec![9; 12] };
+        let mut canvas = Frame::new(4, 2);
+        let tile = Frame { width: 2, height: 2, rgb: vec![9; 12] };
         canvas.blit(&tile, 2);
         assert_eq!(&canvas.rgb[..6], &[0; 6]);
         assert_eq!(&canvas.rgb[6..12], &[9; 6]);

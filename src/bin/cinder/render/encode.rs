@@ -8,8 +8,8 @@ use std::io::{BufWriter, Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdin, Command, Stdio};
 
-use super::canvas::Image;
 use super::palette::Palette;
+use cinder::envs::render::Frame;
 
 /// GIFs play at most this many frames per second (their delays are whole 1/100 s, and many
 /// viewers slow down delays under 2/100 s): faster envs keep every k-th frame.
@@ -107,7 +107,7 @@ impl Output {
 /// Takes frames one at a time; [`FrameSink::finish`] puts the output in place.
 pub trait FrameSink {
     /// Appends a frame (all frames have the size the sink was opened with).
-    fn push(&mut self, frame: &Image) -> Result<(), String>;
+    fn push(&mut self, frame: &Frame) -> Result<(), String>;
     /// Completes the output and renames it to its destination.
     fn finish(self: Box<Self>) -> Result<(), String>;
 }
@@ -158,7 +158,7 @@ struct PngSink {
 }
 
 impl FrameSink for PngSink {
-    fn push(&mut self, frame: &Image) -> Result<(), String> {
+    fn push(&mut self, frame: &Frame) -> Result<(), String> {
         let path = self.staged.tmp.join(format!("frame_{:06}.png", self.next));
         let failed = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
         let file = File::create(&path).map_err(|e| failed(&e))?;
@@ -203,7 +203,7 @@ impl GifSink {
 }
 
 impl FrameSink for GifSink {
-    fn push(&mut self, frame: &Image) -> Result<(), String> {
+    fn push(&mut self, frame: &Frame) -> Result<(), String> {
         // Delays in 1/100 s, rounded without drift: frame i starts at round(100 i / fps).
         let start = |i: usize| (100.0 * i as f64 / self.fps).round() as u64;
         let delay = start(self.frames + 1) - start(self.frames);
@@ -293,7 +293,7 @@ impl Drop for Ffmpeg {
 }
 
 impl FrameSink for Mp4Sink {
-    fn push(&mut self, frame: &Image) -> Result<(), String> {
+    fn push(&mut self, frame: &Frame) -> Result<(), String> {
         let written = match self.ffmpeg.stdin.as_mut() {
             Some(stdin) => stdin.write_all(&frame.rgb).is_ok(),
             None => false,

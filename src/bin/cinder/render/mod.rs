@@ -10,11 +10,7 @@
 mod canvas;
 mod encode;
 mod palette;
-mod pendulum;
 mod record;
-mod scene;
-#[cfg(feature = "render")]
-mod walker2d;
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -25,11 +21,11 @@ use std::time::{Duration, Instant};
 use clap::Args;
 
 use crate::eval::{chosen_eval_seed, eval_line};
-use canvas::{Image, text_scale};
+use canvas::{Canvas, text_scale};
 use cinder::checkpoint::Checkpoint;
+use cinder::envs::render::{Frame, RenderEntry, Scene, SceneOptions};
 use encode::{FrameSink, Output};
 use record::Played;
-use scene::Scene;
 
 /// `cinder render`'s command line.
 #[derive(Debug, Args)]
@@ -98,9 +94,10 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
             opened[0].0.display()
         ));
     }
-    let look = gymnasium_look(&env_id)?;
+    let look = env_look(&env_id)?;
     let (width, height) = (args.width.unwrap_or(look.width), args.height.unwrap_or(look.height));
-    let mut scene = scene_for(&env_id, width, height, args.fast)?;
+    let options = SceneOptions { width, height, fast: args.fast };
+    let mut scene = look.scene(&env_id, &options)?;
     let seed = chosen_eval_seed(&opened[0].1.config, args.seed, args.episodes_of_run_seed);
     let mut tiles = Vec::new();
     for (dir, ckpt) in &opened {
@@ -111,7 +108,7 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
         println!("  returns: {}", returns.join(", "));
         tiles.push(Tile { label: dir.display().to_string(), played });
     }
-    let movie = Movie { tiles: &tiles, env_id, width, height, fast: args.fast };
+    let movie = Movie { tiles: &tiles, env_id, look, options };
     movie.write(scene.as_mut(), &output, args.fps.unwrap_or(look.fps))
 }
 
@@ -130,10 +127,10 @@ enum Stop {
 struct Movie<'a> {
     tiles: &'a [Tile],
     env_id: String,
-    width: u32,
-    height: u32,
-    /// `--fast`.
-    fast: bool,
+    /// The env's registry entry for drawing.
+    look: RenderEntry,
+    /// What each tile's scene draws.
+    options: SceneOptions,
 }
 
 impl Movie<'_> {
@@ -150,22 +147,25 @@ impl Movie<'_> {
 
     /// Frame `k` of episode `episode`, every tile drawn and labelled; a tile whose episode
     /// ended holds its last frame.
-    fn compose(&self, scene: &mut dyn Scene, episode: usize, k: usize) -> Result<Image, String> {
-        let mut canvas = Image::new(self.width * self.tiles.len() as u32, self.height);
-        let mut tile_image = Image::new(self.width, self.height);
+    fn compose(&self, scene: &mut dyn Scene, episode: usize, k: usize) -> Result<Frame, String> {
+        let mut canvas =
+            Frame::new(self.options.width * self.tiles.len() as u32, self.options.height);
+        let mut tile_image = Frame::new(self.options.width, self.options.height);
         let episodes = self.tiles[0].played.episodes.len();
         for (i, tile) in self.tiles.iter().enumerate() {
             let frames = &tile.played.episodes[episode];
             let frame = &frames[k.min(frames.len() - 1)];
-            scene.draw(&frame.state, frame.action.as_deref(), &mut tile_image)?;
+            scene
+                .draw(&frame.state, frame.action.as_deref(), &mut tile_image)
+                .map_err(|e| e.to_string())?;
             let done = if k + 1 >= frames.len() { " (done)" } else { "" };
             let lines = [
                 tile.label.clone(),
                 format!("episode {}/{episodes} step {}", episode + 1, frame.step),
                 format!("return {:.1}{done}", frame.return_so_far),
             ];
-            tile_image.overlay(&lines, text_scale(self.width));
-            canvas.blit(&tile_image, i as u32 * self.width);
+            tile_image.overlay(&lines, text_scale(self.options.width));
+            canvas.blit(&tile_image, i as u32 * self.options.width);
         }
         Ok(canvas)
     }
@@ -176,8 +176,8 @@ impl Movie<'_> {
         let stride = output.stride(fps);
         let out_fps = fps / stride as f64;
         let frames: Vec<(usize, usize)> = self.timeline().into_iter().step_by(stride).collect();
-        let canvas_width = self.width * self.tiles.len() as u32;
-        let mut sink = output.open(canvas_width, self.height, out_fps)?;
+        let canvas_width = self.options.width * self.tiles.len() as u32;
+        let mut sink = output.open(canvas_width, self.options.height, out_fps)?;
         let interrupted = Arc::new(AtomicBool::new(false));
         let flag = Arc::clone(&interrupted);
         ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed))
@@ -207,7 +207,7 @@ impl Movie<'_> {
              ({:.0} frames/s), encoding {:.1} s ({:.0} frames/s)",
             output.path().display(),
             frames.len(),
-            self.height,
+            self.options.height,
             drawing.as_secs_f64(),
             per_second(drawing),
             encoding.as_secs_f64(),
@@ -263,9 +263,9 @@ impl Movie<'_> {
         frames: &[(usize, usize)],
         lane: usize,
         lanes: usize,
-        sender: SyncSender<Result<Image, String>>,
+        sender: SyncSender<Result<Frame, String>>,
     ) {
-        let mut scene = match scene_for(&self.env_id, self.width, self.height, self.fast) {
+        let mut scene = match self.look.scene(&self.env_id, &self.options) {
             Ok(scene) => scene,
             Err(e) => return drop(sender.send(Err(e))),
         };
@@ -279,50 +279,13 @@ impl Movie<'_> {
     }
 }
 
-/// How Gymnasium 1.1.1 shows an env: its `rgb_array` frame size and `render_fps`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Look {
-    /// Frame width in pixels.
-    pub width: u32,
-    /// Frame height in pixels.
-    pub height: u32,
-    /// Frames per second of simulated time (one frame a step).
-    pub fps: f64,
-}
-
-/// Gymnasium's look of `env_id`, for the envs `cinder render` draws.
-pub fn gymnasium_look(env_id: &str) -> Result<Look, String> {
-    match env_id {
-        "Pendulum-v1" => Ok(Look { width: 500, height: 500, fps: 30.0 }),
-        // dt = 0.002 s × frame_skip 4: 125 steps a second.
-        "Walker2d-v4" => Ok(Look { width: 480, height: 480, fps: 125.0 }),
-        other => Err(cannot_draw(other)),
-    }
-}
-
-/// A scene drawing `env_id` into `width × height` frames; `fast` trades MuJoCo's shadow and
-/// anti-aliasing quality for speed (Pendulum-v1 is fast as it is).
-pub fn scene_for(
-    env_id: &str,
-    width: u32,
-    height: u32,
-    fast: bool,
-) -> Result<Box<dyn Scene>, String> {
-    match env_id {
-        "Pendulum-v1" => Ok(Box::new(pendulum::PendulumScene::new(width, height)?)),
-        #[cfg(feature = "render")]
-        "Walker2d-v4" => Ok(Box::new(walker2d::Walker2dScene::new(width, height, fast)?)),
-        #[cfg(not(feature = "render"))]
-        "Walker2d-v4" => {
-            let _ = fast;
-            Err("Walker2d-v4 frames need MuJoCo's renderer: build cinder with the `render` cargo \
-                 feature (on by default)"
-                .into())
-        }
-        other => Err(cannot_draw(other)),
-    }
-}
-
-fn cannot_draw(env_id: &str) -> String {
-    format!("cinder render cannot draw {env_id} (it draws Pendulum-v1 and Walker2d-v4)")
+/// How `env_id` looks, from its registry entry.
+fn env_look(env_id: &str) -> Result<RenderEntry, String> {
+    let entry = cinder::envs::find_env(env_id).and_then(|entry| entry.render);
+    entry.ok_or_else(|| {
+        format!(
+            "cinder render cannot draw {env_id} (it draws {})",
+            cinder::envs::drawable_ids().join(", ")
+        )
+    })
 }

@@ -4,7 +4,7 @@
 
 use color_quant::NeuQuant;
 
-use super::canvas::Image;
+use cinder::envs::render::Frame;
 
 /// A lookup-table entry not computed yet.
 const UNSET: u16 = u16::MAX;
@@ -19,7 +19,7 @@ pub struct Palette {
 impl Palette {
     /// Learns the palette of `frame` (NeuQuant's sampling factor 10: a balance of quality and
     /// time).
-    pub fn learn(frame: &Image) -> Self {
+    pub fn learn(frame: &Frame) -> Self {
         let rgba: Vec<u8> =
             frame.rgb.chunks_exact(3).flat_map(|p| [p[0], p[1], p[2], 255]).collect();
         let quant = NeuQuant::new(10, 256, &rgba);
@@ -32,7 +32,7 @@ impl Palette {
     }
 
     /// Each pixel of `frame` as the index of its palette colour.
-    pub fn indices(&mut self, frame: &Image) -> Vec<u8> {
+    pub fn indices(&mut self, frame: &Frame) -> Vec<u8> {
         frame
             .rgb
             .chunks_exact(3)
@@ -59,7 +59,7 @@ mod tests {
     fn a_two_colour_frame_maps_back_to_its_colours() {
         let mut rgb = vec![255; 30 * 3];
         rgb[..15 * 3].chunks_exact_mut(3).for_each(|p| p.copy_from_slice(&[204, 77, 77]));
-        let frame = Image { width: 30, height: 1, rgb };
+        let frame = Frame { width: 30, height: 1, rgb };
         let mut palette = Palette::learn(&frame);
         let indices = palette.indices(&frame);
         for (i, &index) in indices.iter().enumerate() {

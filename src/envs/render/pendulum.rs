@@ -9,8 +9,7 @@ use std::f32::consts::PI;
 
 use tiny_skia::{Color, FillRule, Paint, Path, PathBuilder, Pixmap, Stroke, Transform};
 
-use super::canvas::Image;
-use super::scene::Scene;
+use super::{Frame, RenderError, Scene, SceneOptions, boxed};
 
 /// The world's half width (Gymnasium's `bound`).
 const BOUND: f32 = 2.2;
@@ -23,10 +22,14 @@ pub struct PendulumScene {
 
 impl PendulumScene {
     /// A scene drawing `width × height` frames (Gymnasium's are 500 × 500).
-    pub fn new(width: u32, height: u32) -> Result<Self, String> {
-        let pixmap = Pixmap::new(width, height)
-            .ok_or_else(|| format!("cannot draw {width}x{height} frames: give a size above 0"))?;
+    pub fn new(width: u32, height: u32) -> Result<Self, RenderError> {
+        let pixmap = Pixmap::new(width, height).ok_or(RenderError::FrameSize { width, height })?;
         Ok(PendulumScene { pixmap })
+    }
+
+    /// The scene of a registry entry.
+    pub fn make(options: &SceneOptions) -> Result<Box<dyn Scene>, RenderError> {
+        boxed(Self::new(options.width, options.height))
     }
 
     /// Pixels per world unit, and the pivot's position.
@@ -111,9 +114,12 @@ impl Scene for PendulumScene {
         &mut self,
         state: &[f64],
         action: Option<&[f64]>,
-        out: &mut Image,
-    ) -> Result<(), String> {
-        let th = *state.first().ok_or("a Pendulum-v1 state has 2 values, got none")?;
+        out: &mut Frame,
+    ) -> Result<(), RenderError> {
+        if state.len() != 2 {
+            return Err(RenderError::State { env: "Pendulum-v1", expected: 2, got: state.len() });
+        }
+        let th = state[0];
         self.pixmap.fill(Color::WHITE);
         self.draw_rod(th as f32);
         if let Some(&u) = action.and_then(|a| a.first()) {
@@ -133,14 +139,14 @@ impl Scene for PendulumScene {
 mod tests {
     use super::*;
 
-    fn pixel(image: &Image, x: u32, y: u32) -> [u8; 3] {
+    fn pixel(image: &Frame, x: u32, y: u32) -> [u8; 3] {
         let at = ((y * image.width + x) * 3) as usize;
         [image.rgb[at], image.rgb[at + 1], image.rgb[at + 2]]
     }
 
-    fn drawn(th: f64, u: Option<f64>) -> Image {
+    fn drawn(th: f64, u: Option<f64>) -> Frame {
         let mut scene = PendulumScene::new(500, 500).unwrap();
-        let mut image = Image::new(500, 500);
+        let mut image = Frame::new(500, 500);
         scene.draw(&[th, 0.0], u.as_ref().map(std::slice::from_ref), &mut image).unwrap();
         image
     }

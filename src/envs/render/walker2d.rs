@@ -23,9 +23,8 @@ use std::sync::Arc;
 use mujoco_rs::prelude::{MjData, MjModel, MjtCamera, MjtObjBase, MjvCamera};
 use mujoco_rs::renderer::MjRenderer;
 
-use super::canvas::Image;
-use super::scene::Scene;
-use cinder::envs::Walker2dModel;
+use super::{Frame, RenderError, Scene, SceneOptions, boxed};
+use crate::envs::Walker2dModel;
 
 /// Side of the shadow map of `--fast` frames (Gymnasium's, the model's, is 4096): the shadow
 /// pass is most of the software renderer's time.
@@ -40,19 +39,23 @@ pub struct Walker2dScene {
 impl Walker2dScene {
     /// Opens MuJoCo's offscreen renderer for `width × height` frames of the Walker2d-v4 model;
     /// `fast` draws with a [`FAST_SHADOW_SIZE`] shadow map and no multisampling.
-    pub fn new(width: u32, height: u32, fast: bool) -> Result<Self, String> {
+    pub fn new(width: u32, height: u32, fast: bool) -> Result<Self, RenderError> {
+        let backend = |e: String| RenderError::Backend(e);
         let mut model =
-            Walker2dModel::load_default().map_err(|e| e.to_string())?.mj_model().clone();
-        let to_int = |n: u32| i32::try_from(n).map_err(|_| format!("frame size {n} is too large"));
+            Walker2dModel::load_default().map_err(|e| backend(e.to_string()))?.mj_model().clone();
+        let to_int =
+            |n: u32| i32::try_from(n).map_err(|_| RenderError::FrameSize { width, height });
         model.vis_mut().global.offwidth = to_int(width)?;
         model.vis_mut().global.offheight = to_int(height)?;
         if fast {
             model.vis_mut().quality.shadowsize = FAST_SHADOW_SIZE;
             model.vis_mut().quality.offsamples = 0;
         }
-        let track = model
-            .name_to_id(MjtObjBase::mjOBJ_CAMERA, "track")
-            .ok_or("the Walker2d-v4 model has no \"track\" camera: run scripts/setup_mujoco.sh")?;
+        let track = model.name_to_id(MjtObjBase::mjOBJ_CAMERA, "track").ok_or_else(|| {
+            backend(
+                "the Walker2d-v4 model has no \"track\" camera: run scripts/setup_mujoco.sh".into(),
+            )
+        })?;
         let camera = MjvCamera {
             type_: MjtCamera::mjCAMERA_FIXED as i32,
             fixedcamid: track as i32,
@@ -65,12 +68,17 @@ impl Walker2dScene {
             .camera(camera)
             .build(&model)
             .map_err(|e| {
-                format!(
+                backend(format!(
                     "no EGL device for MuJoCo's offscreen renderer ({e}): run \
                      scripts/setup_render.sh to install Mesa's software EGL"
-                )
+                ))
             })?;
         Ok(Walker2dScene { data: MjData::new(model), renderer })
+    }
+
+    /// The scene of a registry entry.
+    pub fn make(options: &SceneOptions) -> Result<Box<dyn Scene>, RenderError> {
+        boxed(Self::new(options.width, options.height, options.fast))
     }
 }
 
@@ -79,21 +87,25 @@ impl Scene for Walker2dScene {
         &mut self,
         state: &[f64],
         _action: Option<&[f64]>,
-        out: &mut Image,
-    ) -> Result<(), String> {
+        out: &mut Frame,
+    ) -> Result<(), RenderError> {
         let nq = self.data.qpos().len();
         let nv = self.data.qvel().len();
         if state.len() != nq + nv {
-            return Err(format!("a Walker2d-v4 state has {} values, got {}", nq + nv, state.len()));
+            let (expected, got) = (nq + nv, state.len());
+            return Err(RenderError::State { env: "Walker2d-v4", expected, got });
         }
         self.data.qpos_mut().copy_from_slice(&state[..nq]);
         self.data.qvel_mut().copy_from_slice(&state[nq..]);
         self.data.forward();
-        let failed =
-            |e: mujoco_rs::renderer::RendererError| format!("MuJoCo rendering failed: {e}");
+        let failed = |e: mujoco_rs::renderer::RendererError| {
+            RenderError::Backend(format!("MuJoCo rendering failed: {e}"))
+        };
         self.renderer.sync_data(&mut self.data).map_err(failed)?;
         self.renderer.render().map_err(failed)?;
-        let rgb = self.renderer.rgb_flat().ok_or("MuJoCo's renderer returned no RGB image")?;
+        let rgb = self.renderer.rgb_flat().ok_or_else(|| {
+            RenderError::Backend("MuJoCo's renderer returned no RGB image".into())
+        })?;
         out.rgb.copy_from_slice(rgb);
         Ok(())
     }
@@ -127,7 +139,7 @@ mod tests {
     fn difference(fast: bool) -> f64 {
         let (reference, state) = gymnasium_frame();
         let mut scene = Walker2dScene::new(480, 480, fast).unwrap();
-        let mut image = Image::new(480, 480);
+        let mut image = Frame::new(480, 480);
         scene.draw(&state, None, &mut image).unwrap();
         let total: u64 =
             image.rgb.iter().zip(&reference).map(|(&a, &b)| a.abs_diff(b) as u64).sum();
