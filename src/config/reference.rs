@@ -1,7 +1,8 @@
 //! The config reference: every key of every section with its default, allowed values and
 //! meaning, generated from the config structs themselves (their `///` docs through
 //! `schemars`, their `Default`s, and the ranges their validation enforces), so that it cannot
-//! drift from the code. `cinder config --defaults` prints it; `docs/config.md` holds it.
+//! drift from the code. `cinder config --defaults` prints it; `docs/reference/config.md` holds
+//! it. Rustdoc's intra-doc links in those docs become plain code spans here.
 
 use schemars::JsonSchema;
 use serde::Serialize;
@@ -72,12 +73,12 @@ pub fn reference_toml() -> String {
     out
 }
 
-/// The reference as the Markdown page `docs/config.md`.
+/// The reference as the Markdown page `docs/reference/config.md`.
 pub fn reference_markdown() -> String {
     format!(
         "# Config reference\n\nEvery key of a cinder config, with its default, allowed values and \
-         meaning. Made by `cinder config --defaults --markdown > docs/config.md` from the config \
-         structs (a test fails when this page differs from what that prints).\n\n```toml\n{}```\n",
+         meaning. Made by `cinder config --defaults --markdown > docs/reference/config.md` from the \
+         config structs (a test fails when this page differs from what that prints).\n\n```toml\n{}```\n",
         reference_toml()
     )
 }
@@ -179,8 +180,99 @@ pub(super) fn resolved_toml(config: &Config) -> String {
     out
 }
 
-/// A doc comment's paragraphs folded into one line, ending with a full stop.
+/// A doc comment's paragraphs folded into one line, ending with a full stop, its rustdoc
+/// links as plain text.
 fn one_line(text: &str) -> String {
-    let line = text.split_whitespace().collect::<Vec<_>>().join(" ");
+    let line = plain_links(&text.split_whitespace().collect::<Vec<_>>().join(" "));
     if line.ends_with('.') || line.ends_with(')') { line } else { format!("{line}.") }
+}
+
+/// Rustdoc's intra-doc links as plain text: ``[`crate::envs::REGISTRY`]`` becomes
+/// `` `REGISTRY` `` (the module path dropped, a type's own path kept: `` `Env::step` ``),
+/// ``[`Foo`](crate::x)`` and ``[`Foo`][crate::x]`` become `` `Foo` ``, `[text](crate::x)`
+/// becomes `text`. Web links (`://`) and anything else in brackets (`[0, 1]`) stay.
+fn plain_links(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(open) = rest.find('[') {
+        out.push_str(&rest[..open]);
+        let after = &rest[open + 1..];
+        let Some(close) = after.find(']') else {
+            out.push_str(&rest[open..]);
+            return out;
+        };
+        let inner = &after[..close];
+        let tail = &after[close + 1..];
+        let target = link_target(tail);
+        let is_code = inner.len() >= 2 && inner.starts_with('`') && inner.ends_with('`');
+        match target {
+            Some((target, used)) if !target.contains("://") => {
+                out.push_str(inner);
+                rest = &tail[used..];
+            }
+            None if is_code => {
+                out.push('`');
+                out.push_str(item_name(&inner[1..inner.len() - 1]));
+                out.push('`');
+                rest = tail;
+            }
+            _ => {
+                out.push('[');
+                rest = after;
+            }
+        }
+    }
+    out.push_str(rest);
+    out
+}
+
+/// The target of a link that `tail` opens with (`(target)` or `[target]`) and how many bytes
+/// it takes.
+fn link_target(tail: &str) -> Option<(&str, usize)> {
+    let close = match tail.chars().next()? {
+        '(' => ')',
+        '[' => ']',
+        _ => return None,
+    };
+    let end = tail.find(close)?;
+    Some((&tail[1..end], end + 1))
+}
+
+/// An item path without its modules: `crate::envs::REGISTRY` → `REGISTRY`,
+/// `super::TrainOptions::stop` → `TrainOptions::stop`, `crate::train::train_with` → `train_with`.
+fn item_name(path: &str) -> &str {
+    let segments: Vec<&str> = path.split("::").collect();
+    let first_item = segments
+        .iter()
+        .position(|s| s.starts_with(|c: char| c.is_ascii_uppercase()))
+        .unwrap_or(segments.len() - 1);
+    let skipped: usize = segments[..first_item].iter().map(|s| s.len() + 2).sum();
+    &path[skipped..]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn intra_doc_links_become_plain_code_spans() {
+        assert_eq!(plain_links("one of [`crate::envs::REGISTRY`] (\"a\")"), "one of `REGISTRY` (\"a\")");
+        assert_eq!(plain_links("see [`Foo`](crate::x::Foo)."), "see `Foo`.");
+        assert_eq!(plain_links("see [`Foo`][crate::x::Foo]."), "see `Foo`.");
+        assert_eq!(plain_links("[the registry](crate::envs::REGISTRY)"), "the registry");
+        assert_eq!(plain_links("[`super::TrainOptions::stop`]"), "`TrainOptions::stop`");
+        assert_eq!(plain_links("[`crate::train::train_with`]"), "`train_with`");
+        assert_eq!(plain_links("[`Env::step`]"), "`Env::step`");
+        for kept in ["Allowed: [0, 1].", "[64, 64]", "[gym](https://gymnasium.farama.org)", "a [ b"] {
+            assert_eq!(plain_links(kept), kept);
+        }
+    }
+
+    #[test]
+    fn the_reference_has_no_rustdoc_links() {
+        for text in [reference_toml(), reference_markdown()] {
+            assert!(!text.contains("[`"), "a rustdoc link left in the reference");
+            assert!(!text.contains("](crate::"), "a rustdoc link left in the reference");
+        }
+    }
 }
