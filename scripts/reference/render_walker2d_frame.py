@@ -1,5 +1,5 @@
 """Renders Gymnasium 1.1.1's `rgb_array` frame of one recorded Walker2d-v4 state, the
-reference that cinder's Walker2d frames are compared with (src/render/walker2d.rs, test
+reference that cinder's Walker2d frames are compared with (src/bin/cinder/render/walker2d.rs, test
 `frame_matches_gymnasium`).
 
 The state is step T of a committed trace (tests/fixtures/walker2d_04_sinusoid_seed47.jsonl),
