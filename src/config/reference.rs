@@ -256,14 +256,18 @@ mod tests {
 
     #[test]
     fn intra_doc_links_become_plain_code_spans() {
-        assert_eq!(plain_links("one of [`crate::envs::REGISTRY`] (\"a\")"), "one of `REGISTRY` (\"a\")");
+        assert_eq!(
+            plain_links("one of [`crate::envs::REGISTRY`] (\"a\")"),
+            "one of `REGISTRY` (\"a\")"
+        );
         assert_eq!(plain_links("see [`Foo`](crate::x::Foo)."), "see `Foo`.");
         assert_eq!(plain_links("see [`Foo`][crate::x::Foo]."), "see `Foo`.");
         assert_eq!(plain_links("[the registry](crate::envs::REGISTRY)"), "the registry");
         assert_eq!(plain_links("[`super::TrainOptions::stop`]"), "`TrainOptions::stop`");
         assert_eq!(plain_links("[`crate::train::train_with`]"), "`train_with`");
         assert_eq!(plain_links("[`Env::step`]"), "`Env::step`");
-        for kept in ["Allowed: [0, 1].", "[64, 64]", "[gym](https://gymnasium.farama.org)", "a [ b"] {
+        for kept in ["Allowed: [0, 1].", "[64, 64]", "[gym](https://gymnasium.farama.org)", "a [ b"]
+        {
             assert_eq!(plain_links(kept), kept);
         }
     }

@@ -242,7 +242,8 @@ fn the_config_reference_is_the_committed_page_and_loads_as_the_defaults() {
     let out = cinder(&["config", "--defaults", "--markdown"]);
     assert!(out.status.success());
     let page =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/reference/config.md")).unwrap();
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/reference/config.md"))
+            .unwrap();
     assert!(
         String::from_utf8_lossy(&out.stdout) == page,
         "docs/reference/config.md is out of date: run `cargo run --release -- config --defaults --markdown > docs/reference/config.md`"
