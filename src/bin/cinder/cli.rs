@@ -51,7 +51,7 @@ struct ConfigArgs {
     /// Print the reference as a complete, commented TOML config (the defaults).
     #[arg(long, required = true)]
     defaults: bool,
-    /// As the Markdown page docs/config.md.
+    /// As the Markdown page docs/reference/config.md.
     #[arg(long)]
     markdown: bool,
 }
