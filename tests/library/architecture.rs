@@ -80,6 +80,26 @@ fn names_after(rest: &str) -> Vec<String> {
     }
 }
 
+/// `line` with the contents of its string literals left out: a path in a string (a test's
+/// expected output, a message) is no import.
+fn without_strings(line: &str) -> String {
+    let (mut out, mut in_string, mut escaped) = (String::new(), false, false);
+    // A quote as a char literal opens no string.
+    for c in line.replace("'\"'", "' '").chars() {
+        match (in_string, escaped, c) {
+            (true, false, '\\') => escaped = true,
+            (true, true, _) => escaped = false,
+            (_, _, '"') => {
+                in_string = !in_string;
+                out.push(c);
+            }
+            (false, _, _) => out.push(c),
+            (true, false, _) => {}
+        }
+    }
+    out
+}
+
 /// The modules a file's code names, each as the longest known module path its import reaches.
 fn imports(module: &ModPath, text: &str, known: &BTreeSet<ModPath>) -> BTreeSet<ModPath> {
     let mut found = BTreeSet::new();
@@ -92,7 +112,8 @@ fn imports(module: &ModPath, text: &str, known: &BTreeSet<ModPath>) -> BTreeSet<
         if is_inline_mod {
             depth += 1;
         }
-        let mut rest = line;
+        let code = without_strings(line);
+        let mut rest = code.as_str();
         while let Some(i) = rest.find("crate::").into_iter().chain(rest.find("super::")).min() {
             let mut base: ModPath;
             let mut tail = &rest[i..];
@@ -211,6 +232,7 @@ fn the_cycle_check_finds_cycles_between_siblings_and_across_levels() {
         imports(&bc, "use crate::a::Thing;\nfn f() { super::super::a::g() }", &known),
         [vec![], a.clone()].into_iter().collect()
     );
+    assert_eq!(imports(&a, "let s = \"crate::b::c\";", &known), BTreeSet::new(), "a string");
     // A test module's `super` is its own file.
     assert_eq!(imports(&a, "mod tests {\n    use super::*;\n}", &known), [a.clone()].into());
     assert_eq!(sibling_edge(&bc, &a), Some((vec!["b".into()], a.clone())));
