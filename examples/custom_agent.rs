@@ -224,18 +224,22 @@ fn main() -> ExitCode {
     let run_dir = std::env::temp_dir().join(format!("cinder-custom-agent-{}", std::process::id()));
     let mut agent = LinearAgent::new(1);
     let (venv, eval_venv) = (copies(8), copies(config.eval.episodes));
-    let result = train_with(&config, &TrainOptions::new(&run_dir), &mut agent, venv, eval_venv);
-    let evals = std::fs::read_to_string(run_dir.join("eval.csv")).unwrap_or_default();
+    let result =
+        train_with(&config, &TrainOptions::new(&run_dir), &mut [], &mut agent, venv, eval_venv);
+    let evals = RunDir::new(&run_dir).read_eval();
     let _ = std::fs::remove_dir_all(&run_dir);
-    let summary = match result {
-        Ok(summary) => summary,
-        Err(e) => {
+    let (summary, rows) = match (result, evals) {
+        (Ok(summary), Ok(rows)) => (summary, rows),
+        (Err(e), _) => {
+            eprintln!("custom_agent: {e}");
+            return ExitCode::FAILURE;
+        }
+        (_, Err(e)) => {
             eprintln!("custom_agent: {e}");
             return ExitCode::FAILURE;
         }
     };
-    let returns: Vec<f64> =
-        evals.lines().skip(1).filter_map(|l| l.split(',').nth(1)?.parse().ok()).collect();
+    let returns: Vec<f64> = rows.iter().map(|row| row.point.return_mean).collect();
     let (first, last) = (returns[0], *returns.last().expect("at least two evaluations"));
     println!(
         "Line-v0, linear actor-critic, {} env steps in {:.1} s: eval return {first:.2} -> {last:.2}",

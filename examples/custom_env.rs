@@ -11,6 +11,7 @@ use std::process::ExitCode;
 use cinder::agents::PPOConfig;
 use cinder::config::{AgentConfig, Config};
 use cinder::envs::{Env, EnvError, EnvSpec, Step, VecEnv, check_action, parse_snapshot};
+use cinder::run_dir::RunDir;
 use cinder::train::{TrainOptions, train_with};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -118,17 +119,22 @@ fn main() -> ExitCode {
     let options = TrainOptions::new(&run_dir);
     let (venv, eval_venv) = (copies(4), copies(config.eval.episodes));
     let mut agent = config.agent.build(venv.spec(), &config.nn, config.train.seed);
-    let summary = match train_with(&config, &options, agent.as_mut(), venv, eval_venv) {
+    let summary = match train_with(&config, &options, &mut [], agent.as_mut(), venv, eval_venv) {
         Ok(summary) => summary,
         Err(e) => {
             eprintln!("custom_env: {e}");
             return ExitCode::FAILURE;
         }
     };
-    let evals = std::fs::read_to_string(run_dir.join("eval.csv")).unwrap_or_default();
-    let returns: Vec<f64> =
-        evals.lines().skip(1).filter_map(|l| l.split(',').nth(1)?.parse().ok()).collect();
+    let evals = RunDir::new(&run_dir).read_eval();
     let _ = std::fs::remove_dir_all(&run_dir);
+    let returns: Vec<f64> = match evals {
+        Ok(rows) => rows.iter().map(|row| row.point.return_mean).collect(),
+        Err(e) => {
+            eprintln!("custom_env: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
     let (first, last) = (returns[0], *returns.last().expect("at least two evaluations"));
     println!(
         "PointMass, PPO, {} env steps in {:.1} s: eval return {first:.2} -> {last:.2}",

@@ -61,7 +61,7 @@
 //! let (venv, eval_venv) = (copies(2), copies(config.eval.episodes));
 //! let mut agent = config.agent.build(venv.spec(), &config.nn, config.train.seed);
 //! let run_dir = std::env::temp_dir().join(format!("cinder-doc-{}", std::process::id()));
-//! let summary = train_with(&config, &TrainOptions::new(&run_dir), agent.as_mut(), venv, eval_venv)?;
+//! let summary = train_with(&config, &TrainOptions::new(&run_dir), &mut [], agent.as_mut(), venv, eval_venv)?;
 //! assert_eq!(summary.env_steps, 512);
 //!
 //! // Deploy: the best checkpoint with its normalisers, acting on raw observations.
@@ -85,8 +85,10 @@ pub mod gae;
 pub mod logger;
 pub mod nn;
 pub mod normalize;
+pub mod observer;
 pub mod optim;
 pub mod policy;
+pub mod run_dir;
 pub mod seeding;
 pub mod train;
 pub mod yardstick;
@@ -103,7 +105,8 @@ pub use config::{Config, ConfigError};
 pub use envs::{Env, EnvError, EnvSpec, Step, VecEnv};
 pub use eval::{EvalResult, evaluate};
 pub use policy::Policy;
-pub use train::{Summary, TrainError, TrainOptions, train, train_with};
+pub use run_dir::{RunDir, RunDirError};
+pub use train::{Observer, Summary, TrainError, TrainOptions, train, train_with};
 
 /// Everything a typical program uses, in one import: `use cinder::prelude::*;`.
 pub mod prelude {
@@ -116,6 +119,8 @@ pub mod prelude {
     pub use crate::config::Config;
     pub use crate::envs::{Env, EnvError, EnvSpec, Step, VecEnv};
     pub use crate::eval::{EvalResult, evaluate};
+    pub use crate::observer::{Observed, Observer, Signal, StopAtReturn, StopReason};
     pub use crate::policy::Policy;
+    pub use crate::run_dir::{EvalRow, RunDir, TrainRow};
     pub use crate::train::{Summary, TrainError, TrainOptions, train, train_with};
 }

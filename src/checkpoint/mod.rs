@@ -7,7 +7,8 @@
 
 mod resume;
 
-pub use resume::{EvalPoint, EvalRow, LoopState, ResumeState, TimeBreakdown};
+pub use crate::run_dir::{EvalPoint, EvalRow, TimeBreakdown};
+pub use resume::{LoopState, ResumeState};
 
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -50,6 +51,15 @@ pub struct CheckpointMeta {
     pub updates: u64,
     /// Version of cinder that wrote it.
     pub cinder_version: String,
+}
+
+impl CheckpointMeta {
+    /// Reads `meta.json` of the checkpoint at `dir`.
+    pub fn read(dir: &Path) -> Result<CheckpointMeta, CheckpointError> {
+        let path = dir.join("meta.json");
+        let text = std::fs::read_to_string(&path).map_err(|e| io_err(&path, e))?;
+        serde_json::from_str(&text).map_err(|e| invalid(&path, e))
+    }
 }
 
 /// `normalizers.json`.
@@ -315,8 +325,7 @@ impl Checkpoint {
             let path = dir.join(file);
             std::fs::read_to_string(&path).map_err(|e| io_err(&path, e))
         };
-        let meta: CheckpointMeta = serde_json::from_str(&read("meta.json")?)
-            .map_err(|e| invalid(&dir.join("meta.json"), e))?;
+        let meta = CheckpointMeta::read(dir)?;
         if !(OLDEST_READABLE_FORMAT..=FORMAT).contains(&meta.format) {
             return Err(invalid(
                 dir,

@@ -6,48 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::collector::CollectorState;
 use crate::logger::LogLengths;
-
-/// Seconds spent in each part of training.
-#[derive(Debug, Clone, Default, Serialize, Deserialize)]
-pub struct TimeBreakdown {
-    /// Stepping the training envs.
-    pub env_s: f64,
-    /// Policy inference during rollouts (and normalisation, bookkeeping).
-    pub inference_s: f64,
-    /// Gradient updates.
-    pub update_s: f64,
-    /// Evaluation episodes, on the evaluation thread (or the training thread, for an agent
-    /// without [`crate::agents::Agent::policy_snapshot`]).
-    pub eval_s: f64,
-    /// Training held up by evaluation: waiting for the evaluation thread's result, or all of an
-    /// evaluation run on the training thread. What evaluation still costs the run's wall time.
-    /// (Absent from runs written before evaluation had its own thread.)
-    #[serde(default)]
-    pub eval_wait_s: f64,
-    /// Checkpoints and logs.
-    pub io_s: f64,
-}
-
-/// One evaluation point.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
-pub struct EvalPoint {
-    /// Env steps trained.
-    pub env_steps: u64,
-    /// Mean return.
-    pub return_mean: f64,
-    /// Std of the returns.
-    pub return_std: f64,
-}
-
-/// An evaluation's `eval.csv` row.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct EvalRow {
-    /// Its step and returns.
-    pub point: EvalPoint,
-    /// Episodes played.
-    pub episodes: usize,
-}
+use crate::run_dir::{EvalPoint, EvalRow, TimeBreakdown};
 
 /// Where the training loop is, between two updates.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]

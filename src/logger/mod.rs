@@ -1,28 +1,28 @@
-//! A run's logs: `train.csv` (one row per logged update), `eval.csv`
-//! (`env_steps,return_mean,return_std,episodes`) and TensorBoard scalars of both
-//! (`train/<name>`, `eval/<name>`). A value that is undefined for an update (`ep_return` and
-//! `ep_length` when no episode ended in it) is an empty cell in `train.csv` and no scalar in
-//! TensorBoard.
+//! A run's logs, as an [`Observer`] of its training: `train.csv` and `eval.csv` (their rows
+//! as [`crate::run_dir`] writes them) and TensorBoard scalars of both (`train/<name>`,
+//! `eval/<name>`); a value undefined for an update is no scalar in TensorBoard. The training
+//! loop also asks it for its files' lengths, which a resumed run cuts them back to.
 
 pub mod tensorboard;
 
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 use tensorboard::EventWriter;
 
+use crate::observer::{Observed, Observer, ObserverError, Signal};
+use crate::run_dir::{EvalRow, RunDir, TrainRow};
+
 /// Writes a run's CSV and TensorBoard logs.
 pub struct RunLogger {
     train_csv: BufWriter<File>,
-    train_columns: Option<Vec<String>>,
+    /// The header of `train.csv`, once written.
+    train_header: Option<String>,
     eval_csv: BufWriter<File>,
     events: EventWriter,
 }
-
-/// Header of `eval.csv`.
-pub const EVAL_HEADER: &str = "env_steps,return_mean,return_std,episodes";
 
 /// How long each log file was at a checkpoint, so that a resumed run cuts off what was logged
 /// after it (an interrupted run may have logged evaluations past its last checkpoint).
@@ -42,22 +42,17 @@ pub struct LogLengths {
 impl RunLogger {
     /// Creates the log files of a new run in `dir`.
     pub fn create(dir: &Path) -> io::Result<Self> {
-        let create = |name: &str| File::create(dir.join(name)).map(BufWriter::new);
-        let train_csv = create("train.csv")?;
-        let mut eval_csv = create("eval.csv")?;
-        writeln!(eval_csv, "{EVAL_HEADER}")?;
-        Ok(RunLogger {
-            train_csv,
-            train_columns: None,
-            eval_csv,
-            events: EventWriter::create(dir)?,
-        })
+        let run = RunDir::new(dir);
+        let train_csv = File::create(run.train_csv()).map(BufWriter::new)?;
+        let mut eval_csv = File::create(run.eval_csv()).map(BufWriter::new)?;
+        writeln!(eval_csv, "{}", EvalRow::HEADER)?;
+        Ok(RunLogger { train_csv, train_header: None, eval_csv, events: EventWriter::create(dir)? })
     }
 
     /// Reopens the logs of a run in `dir` to append to them, first cut back to `lengths`.
     pub fn resume(dir: &Path, lengths: &LogLengths) -> io::Result<Self> {
-        let reopen = |name: &str, len: u64| -> io::Result<File> {
-            let path = dir.join(name);
+        let run = RunDir::new(dir);
+        let reopen = |path: PathBuf, len: u64| -> io::Result<File> {
             let file = std::fs::OpenOptions::new()
                 .append(true)
                 .open(&path)
@@ -73,14 +68,13 @@ impl RunLogger {
             file.set_len(len)?;
             Ok(file)
         };
-        let train_csv = reopen("train.csv", lengths.train_csv)?;
-        let eval_csv = reopen("eval.csv", lengths.eval_csv)?;
-        let events = reopen(&lengths.events_file, lengths.events)?;
-        let header =
-            std::fs::read_to_string(dir.join("train.csv"))?.lines().next().map(String::from);
+        let train_csv = reopen(run.train_csv(), lengths.train_csv)?;
+        let eval_csv = reopen(run.eval_csv(), lengths.eval_csv)?;
+        let events = reopen(dir.join(&lengths.events_file), lengths.events)?;
+        let header = std::fs::read_to_string(run.train_csv())?.lines().next().map(String::from);
         Ok(RunLogger {
             train_csv: BufWriter::new(train_csv),
-            train_columns: header.map(|h| h.split(',').map(String::from).collect()),
+            train_header: header,
             eval_csv: BufWriter::new(eval_csv),
             events: EventWriter::append(dir.join(&lengths.events_file), events),
         })
@@ -101,43 +95,37 @@ impl RunLogger {
         })
     }
 
-    /// Logs one update's values (the first call fixes the CSV's columns).
-    pub fn train(&mut self, env_steps: u64, values: &[(&str, f64)]) -> io::Result<()> {
-        let columns: Vec<String> = std::iter::once("env_steps".to_string())
-            .chain(values.iter().map(|(k, _)| k.to_string()))
-            .collect();
-        match &self.train_columns {
+    /// Logs one update's row (the first row fixes the CSV's columns).
+    pub fn train(&mut self, row: &TrainRow) -> io::Result<()> {
+        let header = row.header();
+        match &self.train_header {
             None => {
-                writeln!(self.train_csv, "{}", columns.join(","))?;
-                self.train_columns = Some(columns);
+                writeln!(self.train_csv, "{header}")?;
+                self.train_header = Some(header);
             }
-            Some(existing) if *existing != columns => {
+            Some(existing) if *existing != header => {
                 return Err(io::Error::other(format!(
-                    "train.csv columns changed: {} vs {}",
-                    existing.join(","),
-                    columns.join(",")
+                    "train.csv columns changed: {existing} vs {header}"
                 )));
             }
             Some(_) => {}
         }
-        let row: Vec<String> = std::iter::once(env_steps.to_string())
-            .chain(values.iter().map(|(_, v)| fmt_f64(*v)))
+        writeln!(self.train_csv, "{}", row.to_csv())?;
+        let scalars: Vec<(String, f64)> = row
+            .values()
+            .into_iter()
+            .filter_map(|(k, v)| Some((format!("train/{k}"), v?)))
             .collect();
-        writeln!(self.train_csv, "{}", row.join(","))?;
-        let scalars: Vec<(String, f64)> = values
-            .iter()
-            .filter(|(_, v)| !v.is_nan())
-            .map(|(k, v)| (format!("train/{k}"), *v))
-            .collect();
-        self.events.scalars(env_steps, &scalars)
+        self.events.scalars(row.env_steps, &scalars)
     }
 
     /// Logs one evaluation.
-    pub fn eval(&mut self, env_steps: u64, mean: f64, std: f64, episodes: usize) -> io::Result<()> {
-        writeln!(self.eval_csv, "{env_steps},{},{},{episodes}", fmt_f64(mean), fmt_f64(std))?;
+    pub fn eval(&mut self, row: &EvalRow) -> io::Result<()> {
+        writeln!(self.eval_csv, "{}", row.to_csv())?;
+        let p = &row.point;
         self.events.scalars(
-            env_steps,
-            &[("eval/return_mean".into(), mean), ("eval/return_std".into(), std)],
+            p.env_steps,
+            &[("eval/return_mean".into(), p.return_mean), ("eval/return_std".into(), p.return_std)],
         )
     }
 
@@ -149,8 +137,16 @@ impl RunLogger {
     }
 }
 
-/// Shortest round-trip text of a value (Rust's `Display` for f64); an undefined value (NaN:
-/// e.g. `ep_return` of an update in which no episode ended) is an empty cell.
-fn fmt_f64(v: f64) -> String {
-    if v.is_nan() { String::new() } else { format!("{v}") }
+impl Observer for RunLogger {
+    fn on_update(&mut self, row: &TrainRow) -> Observed {
+        self.train(row).map_err(|e| ObserverError::new("train.csv", e))?;
+        Ok(Signal::Continue)
+    }
+
+    /// Flushed at once, so that a reader of a run under way sees every evaluation so far.
+    fn on_eval(&mut self, row: &EvalRow) -> Observed {
+        self.eval(row).map_err(|e| ObserverError::new("eval.csv", e))?;
+        self.flush().map_err(|e| ObserverError::new("logs", e))?;
+        Ok(Signal::Continue)
+    }
 }

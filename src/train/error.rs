@@ -7,6 +7,8 @@ use crate::agents::AgentError;
 use crate::checkpoint::CheckpointError;
 use crate::config::ConfigError;
 use crate::envs::EnvError;
+use crate::observer::{ObserverError, StopReason};
+use crate::run_dir::RunDirError;
 
 /// Why training stopped early.
 #[derive(Debug)]
@@ -21,12 +23,16 @@ pub enum TrainError {
     Checkpoint(CheckpointError),
     /// A log or summary file could not be written.
     Io { what: String, source: std::io::Error },
+    /// A file of the run directory could not be written.
+    RunDir(RunDirError),
+    /// An observer failed (the run's own logs are one).
+    Observer(ObserverError),
     /// The run cannot be resumed as asked (finished, or its config or env differ).
     Resume(String),
     /// A stop was requested ([`super::TrainOptions::stop`],
-    /// [`super::TrainOptions::stop_after_steps`]): the run stopped at an update boundary
-    /// after writing `checkpoint`, from which it resumes.
-    Stopped { env_steps: u64, checkpoint: PathBuf },
+    /// [`super::TrainOptions::stop_after_steps`], an [`super::Observer`]): the run stopped at
+    /// an update boundary after writing `checkpoint`, from which it resumes.
+    Stopped { env_steps: u64, checkpoint: PathBuf, reason: StopReason },
 }
 
 impl fmt::Display for TrainError {
@@ -43,10 +49,14 @@ impl fmt::Display for TrainError {
             }
             TrainError::Checkpoint(e) => write!(f, "checkpoint: {e}"),
             TrainError::Io { what, source } => write!(f, "{what}: {source}"),
+            TrainError::RunDir(e) => write!(f, "{e}"),
+            TrainError::Observer(e) => write!(f, "{e}"),
             TrainError::Resume(e) => write!(f, "cannot resume: {e}"),
-            TrainError::Stopped { env_steps, checkpoint } => {
-                write!(f, "stopped at env step {env_steps}; checkpoint: {}", checkpoint.display())
-            }
+            TrainError::Stopped { env_steps, checkpoint, reason } => write!(
+                f,
+                "stopped at env step {env_steps} ({reason}); checkpoint: {}",
+                checkpoint.display()
+            ),
         }
     }
 }
@@ -59,6 +69,8 @@ impl std::error::Error for TrainError {
             TrainError::Agent { error, .. } => Some(error),
             TrainError::Checkpoint(e) => Some(e),
             TrainError::Io { source, .. } => Some(source),
+            TrainError::RunDir(e) => Some(e),
+            TrainError::Observer(e) => Some(e),
             TrainError::Resume(_) | TrainError::Stopped { .. } => None,
         }
     }
@@ -73,6 +85,18 @@ impl From<EnvError> for TrainError {
 impl From<CheckpointError> for TrainError {
     fn from(e: CheckpointError) -> Self {
         TrainError::Checkpoint(e)
+    }
+}
+
+impl From<RunDirError> for TrainError {
+    fn from(e: RunDirError) -> Self {
+        TrainError::RunDir(e)
+    }
+}
+
+impl From<ObserverError> for TrainError {
+    fn from(e: ObserverError) -> Self {
+        TrainError::Observer(e)
     }
 }
 

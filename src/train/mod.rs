@@ -2,24 +2,25 @@
 //! collect a rollout, let the agent learn from it, log, evaluate, checkpoint; repeat.
 //!
 //! [`train`] runs a config on the built-in env and agent it names; [`train_with`] runs any
-//! [`Agent`] on any env copies.
+//! [`Agent`] on any env copies. Both tell what happens to [`Observer`]s, which may stop the run.
 
 mod error;
 mod evaluation;
-mod progress;
 mod run;
 
+pub use crate::observer::{
+    CheckpointSaved, LogLines, Observed, Observer, ObserverError, RolloutEnd, RunStart, Signal,
+    StopAtReturn, StopReason,
+};
+pub use crate::run_dir::Summary;
 pub use error::TrainError;
 
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use serde::Serialize;
-
 use crate::agents::Agent;
 use crate::buffer::Rollout;
-use crate::checkpoint::{EvalPoint, TimeBreakdown};
 use crate::config::{Config, ConfigError};
 use crate::envs::{EnvError, EnvSpec, VecEnv, make_many};
 use crate::seeding::{Stream, stream_seed};
@@ -48,43 +49,11 @@ pub fn eval_seed(config: &Config) -> u64 {
     stream_seed(config.train.seed, Stream::EvalEnvs)
 }
 
-/// `summary.json`.
-#[derive(Debug, Clone, Serialize)]
-pub struct Summary {
-    /// Env id.
-    pub env: String,
-    /// Algorithm.
-    pub algo: String,
-    /// Run seed.
-    pub seed: u64,
-    /// Env steps trained.
-    pub env_steps: u64,
-    /// Updates done.
-    pub updates: u64,
-    /// Wall time of the whole run.
-    pub wall_s: f64,
-    /// Env steps per second of wall time, less the time training was held up by evaluation
-    /// (`time.eval_wait_s`).
-    pub train_sps: f64,
-    /// Where the time went.
-    pub time: TimeBreakdown,
-    /// Best evaluation.
-    pub best_eval: Option<EvalPoint>,
-    /// Last evaluation.
-    pub final_eval: Option<EvalPoint>,
-    /// The config's target return.
-    pub target_return: Option<f64>,
-    /// Env step of the first evaluation at or above the target.
-    pub first_step_at_target: Option<u64>,
-}
-
 /// How a run is carried out.
 #[derive(Debug, Clone)]
 pub struct TrainOptions {
     /// The run directory (created if missing; must hold no earlier run unless `resume`).
     pub run_dir: PathBuf,
-    /// Show a progress bar (else tracing lines).
-    pub progress_bar: bool,
     /// Continue the run in `run_dir` from its `last/` checkpoint. The config must be the one
     /// the run was trained with, except `train.total_steps`, which may grow.
     pub resume: bool,
@@ -96,26 +65,28 @@ pub struct TrainOptions {
 }
 
 impl TrainOptions {
-    /// A new run in `run_dir`, without progress bar, trained to its end.
+    /// A new run in `run_dir`, trained to its end.
     pub fn new(run_dir: impl Into<PathBuf>) -> Self {
-        TrainOptions {
-            run_dir: run_dir.into(),
-            progress_bar: false,
-            resume: false,
-            stop_after_steps: None,
-            stop: None,
-        }
+        TrainOptions { run_dir: run_dir.into(), resume: false, stop_after_steps: None, stop: None }
     }
 
-    fn stop_requested(&self, env_steps: u64) -> bool {
-        self.stop.as_ref().is_some_and(|flag| flag.load(Ordering::Relaxed))
-            || self.stop_after_steps.is_some_and(|n| env_steps >= n)
+    /// Why the run should stop at `env_steps`, if it should.
+    fn stop_reason(&self, env_steps: u64) -> Option<StopReason> {
+        if self.stop.as_ref().is_some_and(|flag| flag.load(Ordering::Relaxed)) {
+            return Some(StopReason::Requested);
+        }
+        self.stop_after_steps.filter(|&n| env_steps >= n).map(StopReason::StepLimit)
     }
 }
 
 /// Trains per `config` on the built-in env and agent it names, writing logs, checkpoints and
-/// `summary.json` into the run directory.
-pub fn train(config: &Config, options: &TrainOptions) -> Result<Summary, TrainError> {
+/// `summary.json` into the run directory, and telling `observers` (after the run's own logs,
+/// in their order) what happens; any of them may stop the run.
+pub fn train(
+    config: &Config,
+    options: &TrainOptions,
+    observers: &mut [&mut dyn Observer],
+) -> Result<Summary, TrainError> {
     config.validate("config")?;
     config.check_builtin_env("config")?;
     // One copy first: its spec sizes the buffers, which are checked before the rest is built.
@@ -125,7 +96,7 @@ pub fn train(config: &Config, options: &TrainOptions) -> Result<Summary, TrainEr
     let eval_venv =
         VecEnv::new(make_many(&config.env.id, config.eval.episodes)?, eval_threads(config))?;
     let mut agent = config.agent.build(&spec, &config.nn, config.train.seed);
-    run_checked(config, options, agent.as_mut(), venv, eval_venv)
+    run_checked(config, options, observers, agent.as_mut(), venv, eval_venv)
 }
 
 /// Trains `agent` on given env copies: `venv` for training (its length is the number of envs
@@ -134,10 +105,11 @@ pub fn train(config: &Config, options: &TrainOptions) -> Result<Summary, TrainEr
 /// the `[train]` and `[eval]` sections are read, `[env]` and `[agent]` are only recorded in
 /// the run's `config.toml` (the rollout length and γ come from the agent). Resuming
 /// (`options.resume`) loads `agent` from the run's `last/` and needs envs that implement
-/// [`crate::envs::Env::snapshot`].
+/// [`crate::envs::Env::snapshot`]. `observers` are told what happens, as by [`train`].
 pub fn train_with(
     config: &Config,
     options: &TrainOptions,
+    observers: &mut [&mut dyn Observer],
     agent: &mut dyn Agent,
     venv: VecEnv,
     eval_venv: VecEnv,
@@ -154,13 +126,14 @@ pub fn train_with(
         ))));
     }
     check_memory(agent.n_steps(), venv.len(), eval_venv.len(), venv.spec())?;
-    run_checked(config, options, agent, venv, eval_venv)
+    run_checked(config, options, observers, agent, venv, eval_venv)
 }
 
 /// Starts or resumes the run, once the config, envs and sizes have been checked.
 fn run_checked(
     config: &Config,
     options: &TrainOptions,
+    observers: &mut [&mut dyn Observer],
     agent: &mut dyn Agent,
     venv: VecEnv,
     eval_venv: VecEnv,
@@ -170,7 +143,7 @@ fn run_checked(
     } else {
         Run::start(config, options, agent, venv, eval_venv)?
     };
-    run.run()
+    run.run(observers)
 }
 
 /// Refuses a run whose rollout buffers cannot fit in the memory available, before anything

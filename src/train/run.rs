@@ -16,18 +16,20 @@ use std::time::Instant;
 
 use super::error::{io, policy_failure};
 use super::evaluation::Evaluation;
-use super::progress::Progress;
 use super::{Summary, TrainError, TrainOptions, eval_seed};
 use crate::agents::{Agent, UpdateStats};
 use crate::checkpoint::{
-    self, Checkpoint, CheckpointError, CheckpointMeta, EvalPoint, EvalRow, LoopState, Normalizers,
-    ResumeState,
+    self, Checkpoint, CheckpointError, CheckpointMeta, LoopState, Normalizers, ResumeState,
 };
 use crate::collector::Collector;
 use crate::config::Config;
 use crate::envs::{EnvError, EpisodeEnd, VecEnv};
 use crate::logger::RunLogger;
 use crate::normalize::{ObsNormalizer, RewardScaler};
+use crate::observer::{
+    CheckpointSaved, Observed, Observer, RolloutEnd, RunStart, Signal, StopReason,
+};
+use crate::run_dir::{CheckpointKind, EvalPoint, EvalRow, RunDir, TrainRow};
 use crate::seeding::{Stream, stream_seed};
 
 /// An evaluation whose result the loop has not taken yet.
@@ -44,6 +46,8 @@ struct PendingEval {
 pub(super) struct Run<'a> {
     config: &'a Config,
     options: &'a TrainOptions,
+    /// The run directory's files.
+    dir: RunDir,
     agent: &'a mut dyn Agent,
     collector: Collector,
     /// The evaluation envs, `None` while an evaluation has them.
@@ -52,6 +56,10 @@ pub(super) struct Run<'a> {
     /// next one.
     pending: Option<PendingEval>,
     logger: RunLogger,
+    /// Told of everything after the logger, in their order.
+    observers: Vec<&'a mut dyn Observer>,
+    /// The first stop an observer asked for, acted on at the next update boundary.
+    stop_asked: Option<StopReason>,
     state: LoopState,
     /// `train.checkpoint_steps`, sorted and deduplicated.
     milestones: Vec<u64>,
@@ -80,7 +88,7 @@ impl<'a> Run<'a> {
         let seed = stream_seed(config.train.seed, Stream::TrainEnvs);
         let collector = Collector::new(venv, seed, obs_norm, reward_scaler)?;
         std::fs::create_dir_all(run_dir).map_err(io(&run_dir.display().to_string()))?;
-        std::fs::write(run_dir.join("config.toml"), config.to_toml()).map_err(io("config.toml"))?;
+        RunDir::new(run_dir).write_config(config)?;
         let logger = RunLogger::create(run_dir).map_err(io("creating logs"))?;
         Ok(Self::new(config, options, agent, collector, eval_venv, logger, LoopState::default()))
     }
@@ -100,11 +108,14 @@ impl<'a> Run<'a> {
         Run {
             config,
             options,
+            dir: RunDir::new(&options.run_dir),
             agent,
             collector,
             eval_venv: Some(eval_venv),
             pending: None,
             logger,
+            observers: Vec::new(),
+            stop_asked: None,
             state,
             milestones,
             last_good: None,
@@ -123,7 +134,8 @@ impl<'a> Run<'a> {
         eval_venv: VecEnv,
     ) -> Result<Self, TrainError> {
         let run_dir = &options.run_dir;
-        let last = run_dir.join("last");
+        let dir = RunDir::new(run_dir);
+        let last = dir.last();
         let checkpoint = open_last(&last)?;
         check_resumable(config, &checkpoint, agent.name(), &venv)?;
         let resume = checkpoint.resume_state()?;
@@ -144,20 +156,24 @@ impl<'a> Run<'a> {
         }
         // A session that quit at once (a second Ctrl-C) while a best/ candidate was staged
         // left it behind; resuming redoes its evaluation.
-        checkpoint::remove_staged(&run_dir.join("best"))?;
+        checkpoint::remove_staged(&dir.best())?;
         agent.load(&last).map_err(CheckpointError::from)?;
         let Normalizers { obs, reward } = checkpoint.normalizers;
         let collector = Collector::restore(venv, resume.collector, obs, reward)?;
         let logger = RunLogger::resume(run_dir, &resume.logs).map_err(io("resuming logs"))?;
         // train.total_steps may have changed.
-        std::fs::write(run_dir.join("config.toml"), config.to_toml()).map_err(io("config.toml"))?;
+        dir.write_config(config)?;
         let mut run = Self::new(config, options, agent, collector, eval_venv, logger, state);
         run.last_good = Some(last);
         Ok(run)
     }
 
-    /// Trains to `train.total_steps`, or until a stop is requested.
-    pub(super) fn run(mut self) -> Result<Summary, TrainError> {
+    /// Trains to `train.total_steps`, or until a stop is requested, telling `observers`.
+    pub(super) fn run(
+        mut self,
+        observers: &'a mut [&mut dyn Observer],
+    ) -> Result<Summary, TrainError> {
+        self.observers = observers.iter_mut().map(|o| &mut **o as &mut dyn Observer).collect();
         let total = self.config.train.total_steps;
         // The loop ends at the first whole rollout at or past the budget.
         let batch = (self.agent.n_steps() * self.collector.venv().len()) as u64;
@@ -175,11 +191,17 @@ impl<'a> Run<'a> {
             self.config.train.seed,
             self.options.run_dir.display()
         );
-        let progress = Progress::new(self.options.progress_bar, planned, self.state.env_steps);
+        let start = RunStart {
+            run_dir: &self.options.run_dir,
+            env_steps: self.state.env_steps,
+            planned_steps: planned,
+            resumed: self.last_good.is_some(),
+        };
+        self.notify(|o| o.on_start(&start))?;
         loop {
             if self.eval_due() {
                 // The last evaluation has had the updates since its point to play its episodes.
-                self.take_evaluation(&progress)?;
+                self.take_evaluation()?;
                 self.start_evaluation()?;
             }
             if self.state.env_steps >= total {
@@ -191,23 +213,20 @@ impl<'a> Run<'a> {
                     // The evaluation under way is of an earlier step: its row is logged (or
                     // its own failure, which came first, reported) before the error ends the
                     // run.
-                    self.take_evaluation(&progress)?;
+                    self.take_evaluation()?;
                     return Err(e);
                 }
             };
             if self.state.updates.is_multiple_of(self.config.train.log_every as u64) {
                 self.log_update(&stats, &episodes)?;
             }
-            progress.set(self.state.env_steps);
-            if self.options.stop_requested(self.state.env_steps) {
-                let stopped = self.stop(&progress);
-                progress.finish();
-                return Err(stopped);
+            let asked = self.stop_asked.take();
+            if let Some(reason) = asked.or_else(|| self.options.stop_reason(self.state.env_steps)) {
+                return Err(self.stop(reason));
             }
         }
         // The final evaluation, started at this last evaluation point.
-        self.take_evaluation(&progress)?;
-        progress.finish();
+        self.take_evaluation()?;
         self.finish()
     }
 
@@ -249,13 +268,15 @@ impl<'a> Run<'a> {
         }
         let meta = self.meta();
         let norms = self.normalizers();
-        let run_dir = &self.options.run_dir;
         let agent = &*self.agent;
         let best_candidate =
-            checkpoint::stage(&run_dir.join("best"), agent, &meta, self.config, &norms, None)?;
-        for &step in &self.milestones[first_milestone..self.state.next_milestone] {
-            let dir = run_dir.join("checkpoints").join(format!("step_{step}"));
-            checkpoint::save(&dir, agent, &meta, self.config, &norms, None)?;
+            checkpoint::stage(&self.dir.best(), agent, &meta, self.config, &norms, None)?;
+        for i in first_milestone..self.state.next_milestone {
+            let kind = CheckpointKind::Milestone(self.milestones[i]);
+            let path = self.dir.checkpoint(kind);
+            checkpoint::save(&path, &*self.agent, &meta, self.config, &norms, None)?;
+            let saved = CheckpointSaved { kind, path: &path, env_steps };
+            self.notify(|o| o.on_checkpoint(&saved))?;
         }
         let s = &mut self.state;
         while s.next_eval <= s.env_steps {
@@ -271,9 +292,9 @@ impl<'a> Run<'a> {
 
     /// Takes the result of the evaluation under way, if any, and logs it (or the one a stop
     /// took before the run was resumed).
-    fn take_evaluation(&mut self, progress: &Progress) -> Result<(), TrainError> {
+    fn take_evaluation(&mut self) -> Result<(), TrainError> {
         self.settle_evaluation()?;
-        self.log_evaluation(progress)
+        self.log_evaluation()
     }
 
     /// Waits for the evaluation under way, if any, records its result in the loop state (to be
@@ -300,6 +321,9 @@ impl<'a> Run<'a> {
         let t = Instant::now();
         if self.record_eval(point) {
             best_candidate.commit()?;
+            let path = self.dir.best();
+            let saved = CheckpointSaved { kind: CheckpointKind::Best, path: &path, env_steps };
+            self.notify(|o| o.on_checkpoint(&saved))?;
         } else {
             best_candidate.discard()?;
         }
@@ -309,16 +333,12 @@ impl<'a> Run<'a> {
     }
 
     /// Writes the row of the evaluation taken last, if it is not logged yet.
-    fn log_evaluation(&mut self, progress: &Progress) -> Result<(), TrainError> {
-        let Some(EvalRow { point, episodes }) = self.state.unlogged_eval.take() else {
+    fn log_evaluation(&mut self) -> Result<(), TrainError> {
+        let Some(row) = self.state.unlogged_eval.take() else {
             return Ok(());
         };
         let t = Instant::now();
-        self.logger
-            .eval(point.env_steps, point.return_mean, point.return_std, episodes)
-            .map_err(io("eval.csv"))?;
-        self.logger.flush().map_err(io("logs"))?;
-        progress.eval(&point, episodes);
+        self.notify(|o| o.on_eval(&row))?;
         self.state.time.io_s += t.elapsed().as_secs_f64();
         Ok(())
     }
@@ -350,6 +370,8 @@ impl<'a> Run<'a> {
             .map_err(|e| policy_failure(e, env_steps, &self.last_good))?;
         let batch = rollout.len() as u64;
         self.state.env_steps += batch;
+        let collected = RolloutEnd { env_steps: self.state.env_steps, episodes: &episodes };
+        self.notify(|o| o.on_rollout(&collected))?;
         let t = Instant::now();
         let progress = env_steps as f64 / self.config.train.total_steps as f64;
         // A diverged update returns here, before anything is saved: `last/` stays good.
@@ -363,7 +385,7 @@ impl<'a> Run<'a> {
         Ok((stats, episodes))
     }
 
-    /// Writes a `train.csv` row (and its TensorBoard scalars).
+    /// Tells the update's `train.csv` row (the logger writes it, and its TensorBoard scalars).
     fn log_update(
         &mut self,
         stats: &UpdateStats,
@@ -372,32 +394,33 @@ impl<'a> Run<'a> {
         let t = Instant::now();
         let wall_s = self.wall();
         let env_steps = self.state.env_steps;
-        let mut values: Vec<(&str, f64)> =
-            vec![("wall_s", wall_s), ("sps", env_steps as f64 / wall_s)];
-        values.extend(stats.values.iter().map(|(k, v)| (*k, *v)));
-        let (ep_return, ep_length) = episode_means(episodes);
-        values.extend([("ep_return", ep_return), ("ep_length", ep_length)]);
-        self.logger.train(env_steps, &values).map_err(io("train.csv"))?;
+        let (ep_return, ep_length) = episode_means(episodes).unzip();
+        let row = TrainRow {
+            env_steps,
+            wall_s,
+            sps: env_steps as f64 / wall_s,
+            stats: stats.values.iter().map(|(k, v)| (k.to_string(), *v)).collect(),
+            ep_return,
+            ep_length,
+        };
+        self.notify(|o| o.on_update(&row))?;
         self.state.time.io_s += t.elapsed().as_secs_f64();
         Ok(())
     }
 
     /// Takes the evaluation under way (waiting for it), writes `last/` at this step and
-    /// returns the [`TrainError::Stopped`] that says where it is.
-    fn stop(mut self, progress: &Progress) -> TrainError {
+    /// returns the [`TrainError::Stopped`] that says where it is and why.
+    fn stop(mut self, reason: StopReason) -> TrainError {
         if let Err(e) = self.settle_evaluation().and_then(|()| self.save_last()) {
             return e;
         }
         // Its row goes after the checkpoint, for whoever reads the stopped run's logs: resuming
         // cuts it off and logs it again at the next evaluation point, in the uninterrupted
         // run's order.
-        if let Err(e) = self.log_evaluation(progress) {
+        if let Err(e) = self.log_evaluation() {
             return e;
         }
-        TrainError::Stopped {
-            env_steps: self.state.env_steps,
-            checkpoint: self.options.run_dir.join("last"),
-        }
+        TrainError::Stopped { env_steps: self.state.env_steps, checkpoint: self.dir.last(), reason }
     }
 
     /// Writes `last/` (with the final evaluation) and `summary.json`, and flushes the logs.
@@ -421,9 +444,7 @@ impl<'a> Run<'a> {
             target_return: self.config.train.target_return,
             first_step_at_target: s.first_step_at_target,
         };
-        let json = serde_json::to_string_pretty(&summary).expect("summary serialises");
-        let path = self.options.run_dir.join("summary.json");
-        std::fs::write(path, json + "\n").map_err(io("summary.json"))?;
+        self.dir.write_summary(&summary)?;
         self.logger.flush().map_err(io("logs"))?;
         Ok(summary)
     }
@@ -474,10 +495,27 @@ impl<'a> Run<'a> {
             }
             Err(e) => return Err(e.into()),
         };
-        let dir = self.options.run_dir.join("last");
+        let dir = self.dir.last();
         let (meta, norms) = (self.meta(), self.normalizers());
         checkpoint::save(&dir, &*self.agent, &meta, self.config, &norms, resume.as_ref())?;
+        let (kind, env_steps) = (CheckpointKind::Last, self.state.env_steps);
+        self.notify(|o| o.on_checkpoint(&CheckpointSaved { kind, path: &dir, env_steps }))?;
         self.last_good = Some(dir);
+        Ok(())
+    }
+
+    /// Tells the run's logs, then the observers, of an event; keeps the first stop asked for.
+    fn notify(
+        &mut self,
+        mut tell: impl FnMut(&mut dyn Observer) -> Observed,
+    ) -> Result<(), TrainError> {
+        let logger: &mut dyn Observer = &mut self.logger;
+        let observers = self.observers.iter_mut().map(|o| &mut **o as &mut dyn Observer);
+        for observer in std::iter::once(logger).chain(observers) {
+            if let Signal::Stop(reason) = tell(observer)? {
+                self.stop_asked.get_or_insert(reason);
+            }
+        }
         Ok(())
     }
 }
@@ -533,14 +571,14 @@ fn check_resumable(
     checkpoint.check_env(venv.spec()).map_err(|e| TrainError::Resume(e.to_string()))
 }
 
-/// Mean return and length of the episodes that ended (NaN if none did).
-fn episode_means(episodes: &[EpisodeEnd]) -> (f64, f64) {
+/// Mean return and length of the episodes that ended (None if none did).
+fn episode_means(episodes: &[EpisodeEnd]) -> Option<(f64, f64)> {
     if episodes.is_empty() {
-        return (f64::NAN, f64::NAN);
+        return None;
     }
     let n = episodes.len() as f64;
-    (
+    Some((
         episodes.iter().map(|e| e.episode_return).sum::<f64>() / n,
         episodes.iter().map(|e| e.length as f64).sum::<f64>() / n,
-    )
+    ))
 }

@@ -44,7 +44,7 @@ fn check(name: &str, overrides: &[&str]) {
     let config = Config::from_toml_str(PPO, name, &overrides).unwrap();
     let dir = std::env::temp_dir().join(format!("cinder-onnx-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    train(&config, &TrainOptions::new(&dir)).unwrap();
+    train(&config, &TrainOptions::new(&dir), &mut []).unwrap();
 
     let mut policy = Policy::load(&dir.join("last")).unwrap();
     let model = dir.join("policy.onnx");

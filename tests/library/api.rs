@@ -96,7 +96,7 @@ fn scratch(name: &str) -> std::path::PathBuf {
 fn run_with(config: &Config, options: &TrainOptions) -> Result<cinder::Summary, TrainError> {
     let (venv, eval_venv) = (copies(2), copies(config.eval.episodes.max(1)));
     let mut agent = config.agent.build(venv.spec(), &config.nn, config.train.seed);
-    train_with(config, options, agent.as_mut(), venv, eval_venv)
+    train_with(config, options, &mut [], agent.as_mut(), venv, eval_venv)
 }
 
 #[test]
@@ -167,7 +167,7 @@ fn buffers_too_large_for_memory_are_refused_before_allocating() {
     config.env.n_envs = 100_000_000;
     let dir = scratch("huge");
     let start = std::time::Instant::now();
-    let error = train(&config, &TrainOptions::new(&dir)).unwrap_err();
+    let error = train(&config, &TrainOptions::new(&dir), &mut []).unwrap_err();
     assert!(matches!(error, TrainError::Config(ConfigError::TooLarge { .. })), "{error}");
     let message = error.to_string();
     assert!(

@@ -98,7 +98,7 @@ fn train_config(dir: &Path, inline: bool, config: &Config) -> serde_json::Value 
     let agent = config.agent.build(venv.spec(), &config.nn, config.train.seed);
     let mut agent = if inline { Box::new(Inline(agent)) } else { agent };
     assert_eq!(agent.policy_snapshot().is_some(), !inline);
-    train_with(&config, &TrainOptions::new(dir), agent.as_mut(), venv, eval_venv)
+    train_with(&config, &TrainOptions::new(dir), &mut [], agent.as_mut(), venv, eval_venv)
         .unwrap_or_else(|e| panic!("{e}"));
     json(&dir.join("summary.json"))
 }

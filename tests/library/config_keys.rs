@@ -48,7 +48,7 @@ fn run(base: &str, name: &str, overrides: &[&str]) -> (Vec<String>, Vec<Vec<Stri
     let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     let config = Config::from_toml_str(base, name, &overrides).unwrap();
     let dir = scratch(name);
-    train(&config, &TrainOptions::new(&dir)).unwrap();
+    train(&config, &TrainOptions::new(&dir), &mut []).unwrap();
     let text = std::fs::read_to_string(dir.join("train.csv")).unwrap();
     std::fs::remove_dir_all(&dir).unwrap();
     let mut lines = text.lines().map(|l| l.split(',').map(String::from).collect::<Vec<_>>());

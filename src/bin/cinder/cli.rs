@@ -1,6 +1,7 @@
 //! The `cinder` command line: `train` (also the bare `cinder --config FILE`), `eval`, `report`,
 //! `plot`, `bench`, `render`.
 
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -11,7 +12,7 @@ use crate::plot::{EVAL_RETURN, learning_curves};
 use crate::report::{RunGroup, Skipped, common_target, find_runs, group_runs};
 use cinder::config::Config;
 use cinder::policy::Policy;
-use cinder::train::{TrainError, TrainOptions, train};
+use cinder::train::{LogLines, Observer, TrainError, TrainOptions, train};
 
 /// On-policy deep RL (A2C, PPO) in Rust: train, evaluate and benchmark agents.
 #[derive(Debug, Parser)]
@@ -238,14 +239,19 @@ fn run_train(args: TrainArgs) -> Result<(), String> {
     let interrupted = stop_on_signals()?;
     let options = TrainOptions {
         run_dir: run_dir.clone(),
-        progress_bar: !args.quiet,
         resume,
         stop_after_steps: args.stop_after_steps,
         stop: Some(Arc::clone(&interrupted)),
     };
-    let summary = match train(&config, &options) {
+    // A bar on a terminal, else a log line per evaluation (which sweeps' logs keep).
+    let (mut bar, mut lines) = (crate::progress::ProgressBar::default(), LogLines);
+    let shown: &mut dyn Observer =
+        if !args.quiet && std::io::stderr().is_terminal() { &mut bar } else { &mut lines };
+    let result = train(&config, &options, &mut [shown]);
+    drop(bar);
+    let summary = match result {
         Ok(summary) => summary,
-        Err(TrainError::Stopped { env_steps, checkpoint }) => {
+        Err(TrainError::Stopped { env_steps, checkpoint, .. }) => {
             let (run, checkpoint) = (run_dir.display(), checkpoint.display());
             println!(
                 "{run}: stopped at {env_steps} env steps, {checkpoint} written; \

@@ -5,6 +5,7 @@ mod bench;
 mod cli;
 mod eval;
 mod plot;
+mod progress;
 mod render;
 mod report;
 mod sweep;

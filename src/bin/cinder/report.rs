@@ -1,11 +1,14 @@
 //! Reading runs back for `cinder report` and `cinder plot`: every run directory under the given
 //! folders, grouped by what the runs are (algorithm, env, and the config values that differ
 //! between runs), so that a sweep or a folder mixing algorithms is summarised per setting and
-//! never averaged across settings. Unfinished and failed runs are listed, not read.
+//! never averaged across settings. Unfinished and failed runs are listed, not read; so is a run
+//! whose files do not read (damaged, or from an older cinder), with the file and line at fault.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+
+use cinder::run_dir::{RunDir, TrainLog};
 
 use crate::sweep::{RunState, flatten_table};
 
@@ -33,35 +36,25 @@ pub struct RunCurve {
 impl RunCurve {
     /// Reads `eval.csv`, `summary.json` and `config.toml` of `dir`.
     pub fn read(dir: &Path) -> Result<RunCurve, String> {
-        let eval_path = dir.join("eval.csv");
-        let text = std::fs::read_to_string(&eval_path)
-            .map_err(|e| format!("{}: {e}", eval_path.display()))?;
-        let mut evals = Vec::new();
-        for (i, line) in text.lines().enumerate().skip(1) {
-            let mut cols = line.split(',');
-            let parse = |c: Option<&str>| c.and_then(|v| v.parse::<f64>().ok());
-            match (parse(cols.next()), parse(cols.next())) {
-                (Some(step), Some(ret)) => evals.push((step as u64, ret)),
-                _ => {
-                    let at = format!("{}:{}", eval_path.display(), i + 1);
-                    return Err(format!("{at}: not env_steps,return_mean,..."));
-                }
-            }
-        }
+        let run = RunDir::new(dir);
+        let rows = run.read_eval().map_err(|e| e.to_string())?;
+        let evals: Vec<(u64, f64)> =
+            rows.iter().map(|r| (r.point.env_steps, r.point.return_mean)).collect();
         if evals.is_empty() {
-            return Err(format!("{}: no evaluations", eval_path.display()));
+            return Err(format!("{}: no evaluations", run.eval_csv().display()));
         }
-        let summary: serde_json::Value = read_parsed(&dir.join("summary.json"), |t| {
-            serde_json::from_str(t).map_err(|e| e.to_string())
-        })?;
-        let config = read_parsed(&dir.join("config.toml"), |t| {
-            toml::from_str(t).map(flatten_table).map_err(|e| e.message().to_string())
-        })?;
+        let summary = run.read_summary().map_err(|e| e.to_string())?;
+        let config_path = run.config_toml();
+        let text = std::fs::read_to_string(&config_path)
+            .map_err(|e| format!("{}: {e}", config_path.display()))?;
+        let config = toml::from_str(&text)
+            .map(flatten_table)
+            .map_err(|e| format!("{}: {}", config_path.display(), e.message()))?;
         Ok(RunCurve {
             dir: dir.to_path_buf(),
-            seed: summary["seed"].as_u64().unwrap_or(0),
+            seed: summary.seed,
             evals,
-            wall_s: summary["wall_s"].as_f64().unwrap_or(f64::NAN),
+            wall_s: summary.wall_s,
             config,
         })
     }
@@ -105,8 +98,10 @@ impl RunCurve {
     /// `train.csv` (one row per update), averaged over each `window` consecutive updates and
     /// placed at the last one's env step, so that `aggregate` and the plots treat it as a curve.
     pub fn with_train_metric(mut self, column: &str, window: usize) -> Result<RunCurve, String> {
-        self.evals =
-            read_parsed(&self.dir.join("train.csv"), |t| windowed_column(t, column, window))?;
+        let run = RunDir::new(&self.dir);
+        let log = run.read_train().map_err(|e| e.to_string())?;
+        self.evals = windowed_column(&log, column, window)
+            .map_err(|e| format!("{}: {e}", run.train_csv().display()))?;
         Ok(self)
     }
 
@@ -116,28 +111,19 @@ impl RunCurve {
     }
 }
 
-/// `(env_steps, mean of column)` over each `window` consecutive rows of a `train.csv` text (a
-/// last, shorter window included). Empty cells (`ep_return` before the first finished episode)
+/// `(env_steps, mean of column)` over each `window` consecutive rows of a `train.csv` (a last,
+/// shorter window included). Undefined values (`ep_return` before the first finished episode)
 /// are left out of the means; a window with none is left out.
-fn windowed_column(text: &str, column: &str, window: usize) -> Result<Vec<(u64, f64)>, String> {
+fn windowed_column(log: &TrainLog, column: &str, window: usize) -> Result<Vec<(u64, f64)>, String> {
     if window == 0 {
         return Err("the window must be at least 1 update".into());
     }
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
-    let col = header.iter().position(|c| *c == column).ok_or_else(|| {
-        format!("no column {column:?}; the columns are {}", header[1..].join(", "))
-    })?;
-    let mut rows = Vec::new();
-    for (i, line) in lines.enumerate() {
-        let cells: Vec<&str> = line.split(',').collect();
-        let step = cells[0].parse::<u64>().map_err(|_| format!("line {}: bad env_steps", i + 2))?;
-        let value = match cells.get(col).copied().unwrap_or("") {
-            "" => None,
-            v => Some(v.parse::<f64>().map_err(|_| format!("line {}: bad {column} {v:?}", i + 2))?),
-        };
-        rows.push((step, value));
+    let values = &log.columns[1.min(log.columns.len())..];
+    if !values.iter().any(|c| c == column) {
+        return Err(format!("no column {column:?}; the columns are {}", values.join(", ")));
     }
+    let rows: Vec<(u64, Option<f64>)> =
+        log.rows.iter().map(|r| (r.env_steps, r.get(column))).collect();
     Ok(rows
         .chunks(window)
         .filter_map(|chunk| {
@@ -146,12 +132,6 @@ fn windowed_column(text: &str, column: &str, window: usize) -> Result<Vec<(u64, 
             (!values.is_empty()).then(|| (last_step, mean(&values)))
         })
         .collect())
-}
-
-/// Reads `path` and parses it with `parse`; the error names the file.
-fn read_parsed<T>(path: &Path, parse: impl Fn(&str) -> Result<T, String>) -> Result<T, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    parse(&text).map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// A run left out of a report, and why.
@@ -426,13 +406,26 @@ mod tests {
 
     #[test]
     fn train_metric_is_averaged_over_windows_of_updates() {
-        let text = "env_steps,wall_s,entropy,ep_return\n10,0.1,1.0,\n20,0.2,3.0,5\n30,0.3,5.0,\n";
-        assert_eq!(windowed_column(text, "entropy", 2).unwrap(), [(20, 2.0), (30, 5.0)]);
-        // Empty cells are left out, and a window of them with them.
-        assert_eq!(windowed_column(text, "ep_return", 1).unwrap(), [(20, 5.0)]);
-        let err = windowed_column(text, "kl", 2).unwrap_err();
-        assert_eq!(err, "no column \"kl\"; the columns are wall_s, entropy, ep_return");
-        assert!(windowed_column(text, "entropy", 0).is_err());
+        let row = |env_steps, entropy, ep_return| cinder::run_dir::TrainRow {
+            env_steps,
+            wall_s: 0.1,
+            sps: 1.0,
+            stats: vec![("entropy".into(), entropy)],
+            ep_return,
+            ep_length: ep_return,
+        };
+        let rows = vec![row(10, 1.0, None), row(20, 3.0, Some(5.0)), row(30, 5.0, None)];
+        let columns = rows[0].header().split(',').map(String::from).collect();
+        let log = TrainLog { columns, rows };
+        assert_eq!(windowed_column(&log, "entropy", 2).unwrap(), [(20, 2.0), (30, 5.0)]);
+        // Undefined values are left out, and a window of them with them.
+        assert_eq!(windowed_column(&log, "ep_return", 1).unwrap(), [(20, 5.0)]);
+        let err = windowed_column(&log, "kl", 2).unwrap_err();
+        assert_eq!(
+            err,
+            "no column \"kl\"; the columns are wall_s, sps, entropy, ep_return, ep_length"
+        );
+        assert!(windowed_column(&log, "entropy", 0).is_err());
     }
 
     #[test]

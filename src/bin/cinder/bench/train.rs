@@ -58,7 +58,7 @@ pub fn train_bench(
     all.extend(overrides.iter().cloned());
     let config = Config::load(config_path, &all).map_err(|e| e.to_string())?;
     let dir = std::env::temp_dir().join(format!("cinder-bench-train-{}", std::process::id()));
-    let result = train(&config, &TrainOptions::new(&dir));
+    let result = train(&config, &TrainOptions::new(&dir), &mut []);
     let _ = std::fs::remove_dir_all(&dir);
     let summary = result.map_err(|e| e.to_string())?;
     Ok(TrainBenchReport { config: config_path.display().to_string(), summary })

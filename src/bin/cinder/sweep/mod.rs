@@ -196,7 +196,7 @@ fn plan(out: &Path, runs: &[spec::RunSpec], retry_failed: bool, owner: bool) -> 
     let mut jobs = Vec::new();
     for run in runs {
         let dir = run.dir(out);
-        let resumable = dir.join("last/resume.json").is_file();
+        let resumable = RunState::is_resumable(&dir);
         let start = match RunState::of(&dir) {
             RunState::Running { elsewhere: true, .. } if owner && resumable => Start::Resume,
             RunState::Running { elsewhere: true, .. } if owner => Start::Fresh,
@@ -301,7 +301,9 @@ fn print_status(dir: &Path) -> Result<(), String> {
         let state = RunState::of(&run_dir);
         let steps = match state {
             RunState::Done => spec.total_steps,
-            _ => RunState::steps_in(&run_dir).min(spec.total_steps),
+            _ => RunState::steps_in(&run_dir)
+                .map_err(|e| format!("{}: {e}", run.name()))?
+                .min(spec.total_steps),
         };
         let word = match state {
             RunState::Pending => "pending",

@@ -44,7 +44,8 @@ impl SweepProgress {
         let (mut running, mut steps) = (0, 0);
         for dir in active {
             running += 1;
-            steps += RunState::steps_in(dir).min(self.steps_per_run);
+            // The files of a run under way may be read mid-write: the bar just waits a tick.
+            steps += RunState::steps_in(dir).unwrap_or(0).min(self.steps_per_run);
         }
         bar.set_position(done as u64 * self.steps_per_run + steps);
         bar.set_message(format!("({done} of {} runs done, {running} running)", self.total_runs));

@@ -1,11 +1,15 @@
-//! Where a run stands, read from its directory alone: `summary.json` (done), `last/` (resumable)
-//! and the sweep's log, whose `[sweep]` lines record who started the run and how it exited.
+//! Where a run stands, read from its directory alone: `summary.json` (done), `last/` (resumable),
+//! `eval.csv` (how far it got) and the sweep's log, whose `[sweep]` lines record who started the
+//! run and how it exited.
 //! Nothing else is kept, so `--status`, a second sweep process and `cinder report` all see the
 //! same state, whether the runs were started by the local pool or by Slurm.
 
 use std::fmt;
 use std::io::Write as _;
 use std::path::Path;
+
+use cinder::checkpoint::{CheckpointMeta, RESUME_FILE};
+use cinder::run_dir::{RunDir, RunDirError};
 
 /// The file a sweep's child run writes its stdout and stderr to, in its run directory.
 pub const LOG_FILE: &str = "sweep.log";
@@ -42,10 +46,11 @@ pub enum RunState {
 impl RunState {
     /// The state of the run in `dir`.
     pub fn of(dir: &Path) -> RunState {
-        if dir.join("summary.json").is_file() {
+        let run = RunDir::new(dir);
+        if run.is_finished() {
             return RunState::Done;
         }
-        let resumable = dir.join("last/resume.json").is_file();
+        let resumable = RunState::is_resumable(dir);
         let Ok(log) = std::fs::read_to_string(dir.join(LOG_FILE)) else {
             return match (resumable, dir.exists()) {
                 (true, _) => RunState::Interrupted { resumable },
@@ -71,19 +76,30 @@ impl RunState {
         }
     }
 
-    /// Env steps reached: the later of the run's last evaluation log line and its `last/`
-    /// checkpoint (0 if neither).
-    pub fn steps_in(dir: &Path) -> u64 {
-        let log = std::fs::read_to_string(dir.join(LOG_FILE)).unwrap_or_default();
-        let logged = log.lines().rev().find_map(|l| {
-            let rest = &l[l.find("eval at ")? + "eval at ".len()..];
-            rest.split_once(" steps").and_then(|(n, _)| n.parse().ok())
-        });
-        let saved = std::fs::read_to_string(dir.join("last/meta.json"))
-            .ok()
-            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
-            .and_then(|meta| meta["env_steps"].as_u64());
-        logged.unwrap_or(0).max(saved.unwrap_or(0))
+    /// Whether the run in `dir` has a `last/` that continues it.
+    pub fn is_resumable(dir: &Path) -> bool {
+        RunDir::new(dir).last().join(RESUME_FILE).is_file()
+    }
+
+    /// Env steps reached: the later of the run's last evaluation (`eval.csv`) and its `last/`
+    /// checkpoint (0 if it has neither yet); an error names a file that does not read.
+    pub fn steps_in(dir: &Path) -> Result<u64, String> {
+        let run = RunDir::new(dir);
+        let evaluated = match run.read_eval() {
+            Ok(rows) => rows.last().map_or(0, |r| r.point.env_steps),
+            Err(RunDirError::Io { source, .. })
+                if source.kind() == std::io::ErrorKind::NotFound =>
+            {
+                0
+            }
+            Err(e) => return Err(e.to_string()),
+        };
+        let last = run.last();
+        let saved = match last.is_dir() {
+            true => CheckpointMeta::read(&last).map_err(|e| e.to_string())?.env_steps,
+            false => 0,
+        };
+        Ok(evaluated.max(saved))
     }
 }
 
@@ -152,7 +168,14 @@ mod tests {
             "{STARTED}1 on h\nINFO eval at 1024 steps: x\ncinder: bad thing\n{EXITED}1\n"
         ));
         assert_eq!(RunState::of(&dir), RunState::Failed { error: "bad thing".into() });
-        assert_eq!(RunState::steps_in(&dir), 1024);
+        assert_eq!(RunState::steps_in(&dir), Ok(0));
+        let eval_csv = format!("{}\n0,-5,1,2\n1024,-1,1,2\n", cinder::run_dir::EvalRow::HEADER);
+        std::fs::write(dir.join("eval.csv"), eval_csv).unwrap();
+        assert_eq!(RunState::steps_in(&dir), Ok(1024));
+        std::fs::write(dir.join("eval.csv"), "env_steps,return_mean,return_std,episodes\n1x\n")
+            .unwrap();
+        let damaged = RunState::steps_in(&dir).unwrap_err();
+        assert!(damaged.contains("eval.csv: line 2, column env_steps"), "{damaged}");
         write(&format!("{STARTED}1 on h\n{EXITED}130\n"));
         assert_eq!(RunState::of(&dir), RunState::Interrupted { resumable: false });
         std::fs::write(dir.join("summary.json"), "{}").unwrap();
