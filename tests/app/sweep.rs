@@ -274,5 +274,31 @@ fn report_groups_a_mixed_folder_and_names_what_it_skips() {
     assert!(svg.contains("a2c · Pendulum-v1 (mean, band min–max of 2 seeds)"), "legend");
     assert!(svg.contains("ppo · Pendulum-v1 (mean, band min–max of 1 seed)"), "legend");
     assert!(svg.contains("environment steps"), "x axis label");
+
+    // Damaged files: the run is skipped with the file, the line and the column or key at fault.
+    let (a2c, ppo) = (dir.join("a2c-s1"), dir.join("ppo-s0"));
+    let mut eval_csv = std::fs::read_to_string(a2c.join("eval.csv")).unwrap();
+    let bad_line = eval_csv.lines().count() + 1;
+    eval_csv.push_str("5120,abc,1.0,2\n");
+    std::fs::write(a2c.join("eval.csv"), eval_csv).unwrap();
+    std::fs::write(ppo.join("summary.json"), "{\n  \"env\": \"Pendulum-v1\"\n}\n").unwrap();
+    let out = cinder(&["report", dir.to_str().unwrap()]);
+    let (stdout, stderr) =
+        (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert!(out.status.success(), "{stderr}");
+    let eval_path = a2c.join("eval.csv");
+    let want = format!(
+        "cinder: skipped {}: {}: line {bad_line}, column return_mean: \"abc\" is not a number",
+        a2c.display(),
+        eval_path.display()
+    );
+    assert!(stderr.contains(&want), "{stderr}");
+    let want = format!(
+        "skipped {}: {}: missing field `algo`",
+        ppo.display(),
+        ppo.join("summary.json").display()
+    );
+    assert!(stderr.contains(&want) && stderr.contains("line 3"), "{stderr}");
+    assert!(stdout.contains("| a2c | Pendulum-v1 | 1 |"), "{stdout}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -9,7 +9,7 @@ use cinder::eval::evaluate;
 use cinder::train::{TrainError, TrainOptions, eval_seed, train, train_with};
 
 /// Drive x to 0 on a line: reward −|x|; a deterministic start from the reset seed.
-struct Line {
+pub struct Line {
     spec: EnvSpec,
     x: f64,
     t: usize,
@@ -17,7 +17,7 @@ struct Line {
 }
 
 impl Line {
-    fn new() -> Self {
+    pub fn new() -> Self {
         let spec = EnvSpec {
             id: "Line-v0".into(),
             obs_dim: 1,
@@ -66,11 +66,11 @@ impl Env for Line {
     }
 }
 
-fn copies(n: usize) -> VecEnv {
+pub fn copies(n: usize) -> VecEnv {
     VecEnv::new((0..n).map(|_| Box::new(Line::new()) as Box<dyn Env>).collect(), 1).unwrap()
 }
 
-fn config() -> Config {
+pub fn config() -> Config {
     let mut config = Config {
         agent: AgentConfig::Ppo(PPOConfig {
             n_steps: 32,
@@ -87,7 +87,7 @@ fn config() -> Config {
     config
 }
 
-fn scratch(name: &str) -> std::path::PathBuf {
+pub fn scratch(name: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("cinder-lib-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     dir

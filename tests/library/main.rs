@@ -1,5 +1,5 @@
-//! The library through its public API, as another crate uses it: training, checkpoints,
-//! evaluation, configs, and the shape of the source.
+//! The library through its public API, as another crate uses it: training, its observers,
+//! checkpoints, run directories, evaluation, configs, and the shape of the source.
 
 #[path = "../support.rs"]
 mod support;
@@ -11,3 +11,5 @@ mod checkpoint;
 mod config;
 mod config_keys;
 mod eval;
+mod observer;
+mod run_dir;
