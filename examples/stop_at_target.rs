@@ -107,14 +107,14 @@ fn train_line(
 }
 
 fn main() -> ExitCode {
-    let mut config = Config::default();
-    config.agent = AgentConfig::Ppo(PPOConfig {
+    let agent = AgentConfig::Ppo(PPOConfig {
         n_steps: 64,
         minibatch_size: 64,
         gamma: 0.95,
         lr: 1e-3,
         ..PPOConfig::default()
     });
+    let mut config = Config { agent, ..Config::default() };
     config.train.total_steps = 20_000;
     config.eval.every = 1_024;
     config.eval.episodes = 8;

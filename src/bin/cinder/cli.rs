@@ -297,7 +297,7 @@ fn invocation() -> String {
 
 /// The config of the run in `dir`, with `total_steps` changed if given.
 fn resumed_config(dir: &Path, total_steps: Option<u64>) -> Result<Config, String> {
-    let path = dir.join("config.toml");
+    let path = cinder::run_dir::RunDir::new(dir).config_toml();
     if !path.is_file() {
         return Err(format!("{}: not a run directory (no config.toml)", dir.display()));
     }
