@@ -1,5 +1,6 @@
-"""Records Gymnasium 1.1.1 MuJoCo v4 reference traces (JSON Lines) and checks that they replay.
+"""Records Gymnasium 1.1.1 reference traces (JSON Lines) and checks that they replay.
 
+MuJoCo v4 suite:
 Each episode: a fresh `gymnasium.make(ID)` (default kwargs), `env.reset(seed=SEED)`, optionally
 `set_state(qpos, qvel)`, then `env.step(action)` until terminated, truncated or a step cap. The
 format is the one of the Walker2d traces (header line, then one line per step); see
@@ -8,10 +9,16 @@ tests/fixtures/REFERENCE_SUITE.md. After writing a file, the episode is replayed
 (`ctrl = action; mj_step(nstep=frame_skip); mj_rnePostConstraint`) and every qpos/qvel must
 match bit for bit, else the script fails.
 
+Classic control (CartPole-v1, Acrobot-v1, MountainCar-v0, MountainCarContinuous-v0): the same
+episode loop with `env.unwrapped.state` in place of qpos/qvel; see
+tests/fixtures/REFERENCE_CLASSIC.md. Each file is replayed on a fresh env whose state is set to
+the header's `init` (with its dtype) and every observation, reward and flag must match bit for bit.
+
 Usage (from the repo root):
     py="$(scripts/reference/venv.sh)"
     nice -n 10 "$py" scripts/reference/make_traces.py --out tests/fixtures
     nice -n 10 "$py" scripts/reference/make_traces.py --out /tmp/t --only Hopper-v4
+    nice -n 10 "$py" scripts/reference/make_traces.py --out tests/fixtures --only CartPole-v1
     nice -n 10 "$py" scripts/reference/make_traces.py --check-walker /work/shared/reference
 """
 
@@ -649,6 +656,228 @@ def check_walker(ref_dir):
             raise SystemExit(1)
 
 
+# ---------------------------------------------------------------------------------------------
+# Classic control. A policy is called as policy(env, t, rng) with env the unwrapped env (read
+# only) and returns the action as Gymnasium takes it: a Python int for the Discrete envs, a
+# float32 array of shape (1,) for MountainCarContinuous-v0 (passed to Gymnasium as float64).
+
+
+def random_discrete(n):
+    def policy(env, t, rng):
+        return int(rng.integers(n))
+
+    return policy
+
+
+def random_box(low, high):
+    def policy(env, t, rng):
+        return rng.uniform(low, high, size=1).astype(np.float32)
+
+    return policy
+
+
+def pump(index, forward, backward):
+    """Energy pumping: `forward` while state[index] >= 0, else `backward` (the cars' velocity,
+    Acrobot's second joint speed)."""
+
+    def policy(env, t, rng):
+        return forward if env.state[index] >= 0 else backward
+
+    return policy
+
+
+def box(value):
+    return np.array([value], dtype=np.float32)
+
+
+CARTPOLE_PD = {"x": 0.1, "x_dot": 0.2, "theta": 10.0, "theta_dot": 2.0}
+
+
+def cartpole_pd(gains):
+    """Push right (1) when the weighted sum of the state is positive: balances to the limit."""
+    w = np.array([gains["x"], gains["x_dot"], gains["theta"], gains["theta_dot"]])
+
+    def policy(env, t, rng):
+        return int(w @ np.asarray(env.state) > 0)
+
+    return policy
+
+
+def cartpole_cause(env):
+    x, _, theta, _ = env.state
+    return "x" if abs(x) > env.x_threshold else "theta"
+
+
+def goal_cause(env):
+    return "goal"
+
+
+def classic_ep(pattern, seed, params, policy, set_state=None, cap=None):
+    params = {"action_seed": 3000 + seed, **params}
+    return ep(pattern, seed, params, policy, set_state=set_state, cap=cap)
+
+
+def classic_suite():
+    s = {}
+    s["CartPole-v1"] = dict(
+        cause=cartpole_cause,
+        episodes=[
+            classic_ep("random", 5, {}, random_discrete(2)),
+            classic_ep("random", 17, {}, random_discrete(2)),
+            classic_ep("set_state_random", 61, {}, random_discrete(2), set_state=[1.5, 0.8, 0.1, -0.4]),
+            classic_ep("pd_balance", 53, CARTPOLE_PD, cartpole_pd(CARTPOLE_PD)),
+        ],
+    )
+    s["Acrobot-v1"] = dict(
+        cause=lambda env: "height",
+        episodes=[
+            classic_ep("random", 5, {}, random_discrete(3), cap=300),
+            # Fast enough to hit both velocity bounds and to wrap both angles.
+            classic_ep("set_state_random", 61, {}, random_discrete(3), set_state=[0.3, -3.1, 12.5, -28.2],
+                       cap=300),
+            classic_ep("pump", 53, {"index": 3}, pump(3, 2, 0)),
+        ],
+    )
+    s["MountainCar-v0"] = dict(
+        cause=goal_cause,
+        episodes=[
+            classic_ep("random", 5, {}, random_discrete(3)),
+            classic_ep("pump", 53, {"index": 1}, pump(1, 2, 0)),
+            # Into the left wall: the position is clipped and the velocity zeroed.
+            classic_ep("set_state_pump", 61, {"index": 1}, pump(1, 2, 0), set_state=[-1.1, -0.05]),
+        ],
+    )
+    s["MountainCarContinuous-v0"] = dict(
+        cause=goal_cause,
+        episodes=[
+            classic_ep("random_uniform", 5, {"low": -1.0, "high": 1.0}, random_box(-1.0, 1.0), cap=300),
+            classic_ep("out_of_range_uniform", 31, {"low": -3.0, "high": 3.0}, random_box(-3.0, 3.0),
+                       cap=300),
+            classic_ep("pump", 53, {"index": 1, "force": 1.0}, pump(1, box(1.0), box(-1.0))),
+            # Clipped (out-of-range) pumping into the left wall and up to the goal.
+            classic_ep("set_state_pump", 61, {"index": 1, "force": 2.0}, pump(1, box(2.0), box(-2.0)),
+                       set_state=[-1.15, -0.06]),
+        ],
+    )
+    return s
+
+
+def classic_obs(env):
+    """The observation of env's current state, as its reset and step build it."""
+    return env._get_ob() if hasattr(env, "_get_ob") else np.array(env.state, dtype=np.float32)
+
+
+def classic_action(env, a):
+    """The action as passed to Gymnasium: an int, or a float32 array as float64."""
+    if isinstance(env.action_space, gym.spaces.Discrete):
+        assert isinstance(a, int)
+        return a
+    assert a.dtype == np.float32 and a.shape == (1,)
+    return a.astype(np.float64)
+
+
+def record_classic(env_id, spec, episode):
+    env = gym.make(env_id)
+    u = env.unwrapped
+    obs, _ = env.reset(seed=episode["seed"])
+    set_state = episode["set_state"] is not None
+    if set_state:
+        u.state = np.array(episode["set_state"], dtype=np.float64)
+        obs = classic_obs(u)
+    # The dtype matters: Acrobot's reset state is float32 (its observation takes float32 cos/sin),
+    # MountainCarContinuous's first step from a float64 state is computed in float64.
+    state = np.asarray(u.state)
+    obs0 = obs
+    init = {"state": state.astype(np.float64), "dtype": str(state.dtype), "set_state": set_state}
+    rng = np.random.default_rng(episode["params"]["action_seed"])
+    steps = []
+    end, cause = "capped", None
+    t = 0
+    while True:
+        action = classic_action(u, episode["policy"](u, t, rng))
+        obs, reward, terminated, truncated, info = env.step(action)
+        assert obs.dtype == np.float32 and type(reward) is float
+        steps.append(
+            {
+                "t": t,
+                "action": action,
+                "obs": obs,
+                "reward": reward,
+                "terminated": terminated,
+                "truncated": truncated,
+                "state": np.asarray(u.state, dtype=np.float64),
+            }
+        )
+        t += 1
+        if terminated or truncated:
+            end = "terminated" if terminated else "truncated"
+            if terminated:
+                cause = spec["cause"](u)
+            break
+        if episode["cap"] is not None and t >= episode["cap"]:
+            break
+    header = {
+        "env": env_id,
+        "gymnasium": GYMNASIUM,
+        "numpy": np.__version__,
+        "seed": episode["seed"],
+        "pattern": episode["pattern"],
+        "pattern_params": episode["params"],
+        "init": init,
+        "obs0": obs0,
+        "n_steps": len(steps),
+        "end": end,
+        "termination_cause": cause,
+    }
+    env.close()
+    return header, steps
+
+
+def replay_classic(header, steps):
+    """Replays the episode on a fresh env whose state is set to `init` (with its dtype) after
+    reset; returns the first step (or "obs0") whose observation, reward, flags or state differ
+    in any bit, else None."""
+    env = gym.make(header["env"])
+    u = env.unwrapped
+    env.reset(seed=header["seed"])
+    init = header["init"]
+    u.state = np.array(init["state"], dtype=init["dtype"])
+    if classic_obs(u).tobytes() != np.array(header["obs0"], dtype=np.float32).tobytes():
+        return "obs0"
+    for s in steps:
+        a = s["action"]
+        action = a if isinstance(a, int) else np.array(a, dtype=np.float64)
+        obs, reward, terminated, truncated, _ = env.step(action)
+        same = (
+            obs.tobytes() == np.array(s["obs"], dtype=np.float32).tobytes()
+            and float(reward).hex() == float(s["reward"]).hex()
+            and (terminated, truncated) == (s["terminated"], s["truncated"])
+            and np.asarray(u.state, dtype=np.float64).tobytes() == np.array(s["state"]).tobytes()
+        )
+        if not same:
+            return s["t"]
+    env.close()
+    return None
+
+
+def run_classic(env_id, spec, out):
+    rows = []
+    for i, episode in enumerate(spec["episodes"]):
+        header, steps = record_classic(env_id, spec, episode)
+        name = file_name(env_id, i, episode["pattern"], episode["seed"])
+        path = os.path.join(out, name)
+        size = write(path, header, steps)
+        with open(path) as f:
+            parsed = [json.loads(line) for line in f]
+        bad = replay_classic(parsed[0], parsed[1:])
+        if bad is not None:
+            raise SystemExit(f"{name}: replay from init differs at step {bad}")
+        rows.append((name, header["n_steps"], header["end"], header["termination_cause"], size))
+        print(f"{name}: {header['n_steps']} steps, {header['end']}, cause {header['termination_cause']}, "
+              f"{size} bytes, replay bitwise ok", flush=True)
+    return rows
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--out", default="tests/fixtures", help="folder the .jsonl files go to")
@@ -666,10 +895,11 @@ def main():
         return
     os.makedirs(args.out, exist_ok=True)
     total = 0
-    for env_id, spec in suite().items():
+    suites = [(suite(), run_env), (classic_suite(), run_classic)]
+    for env_id, spec, run in [(i, spec, run) for s, run in suites for i, spec in s.items()]:
         if args.only and env_id not in args.only:
             continue
-        total += sum(r[4] for r in run_env(env_id, spec, args.out))
+        total += sum(r[4] for r in run(env_id, spec, args.out))
     print(f"total {total} bytes")
 
 
