@@ -3,7 +3,8 @@
 //!
 //! Observations and actions are `f64` at this boundary, as Gymnasium passes them; learners
 //! convert to `f32`. An environment whose observations are `f32` (Pendulum-v1) returns `f64`
-//! values that hold its `f32` values exactly. [`VecEnv`] checks what crosses the boundary: the
+//! values that hold its `f32` values exactly. A Discrete env (CartPole-v1, Acrobot-v1,
+//! MountainCar-v0) takes one `f64` holding the action index. [`VecEnv`] checks what crosses the boundary: the
 //! specs when it is built ([`EnvSpec::validate`]), every observation as it arrives.
 //!
 //! # Cargo features
@@ -15,7 +16,7 @@
 //! `MUJOCO_DYNAMIC_LINK_DIR` (`scripts/setup_mujoco.sh` installs it into `.mujoco/lib` of this
 //! crate, and this crate's `.cargo/config.toml` points there for builds inside it). With
 //! `default-features = false` cinder needs no MuJoCo library and no environment variables:
-//! Pendulum-v1 and envs of your own.
+//! Pendulum-v1, the classic-control envs and envs of your own.
 //!
 //! Drawing states as frames ([`render`]) needs the `render` feature, on by default: each
 //! registry entry says how its env looks and which scene draws it.
@@ -41,6 +42,7 @@
 
 #[cfg(feature = "mujoco")]
 mod ant;
+mod classic_control;
 #[cfg(feature = "mujoco")]
 mod half_cheetah;
 #[cfg(feature = "mujoco")]
@@ -67,6 +69,10 @@ mod walker2d;
 
 #[cfg(feature = "mujoco")]
 pub use ant::{Ant, AntModel, AntTask};
+pub use classic_control::{
+    Acrobot, AcrobotPhysics, CartPole, CartPolePhysics, ClassicEnv, DiscretePhysics, MountainCar,
+    MountainCarContinuous, MountainCarContinuousPhysics, MountainCarPhysics, Physics,
+};
 #[cfg(feature = "mujoco")]
 pub use half_cheetah::{HalfCheetah, HalfCheetahModel, HalfCheetahTask};
 #[cfg(feature = "mujoco")]
@@ -185,6 +191,8 @@ pub struct Step {
 /// Errors an environment reports instead of simulating garbage.
 #[derive(Debug, Clone, PartialEq)]
 pub enum EnvError {
+    /// A Discrete env's action (one f64 holding the index) is not an integer in `0..n`.
+    NotAnActionIndex { env_id: String, value: f64, n: i64 },
     /// An action had the wrong length.
     ActionDim { expected: usize, got: usize },
     /// An action held NaN or an infinity.
@@ -218,6 +226,10 @@ impl fmt::Display for EnvError {
             EnvError::ActionDim { expected, got } => {
                 write!(f, "action has {got} values, the environment takes {expected}")
             }
+            EnvError::NotAnActionIndex { env_id, value, n } => write!(
+                f,
+                "{env_id} takes an action index 0..{n} (an integer, held in one f64), got {value}"
+            ),
             EnvError::NonFiniteAction { index, value } => {
                 write!(f, "action[{index}] = {value} is not finite")
             }
@@ -367,6 +379,18 @@ pub const REGISTRY: &[EnvEntry] = &[
             feature = "render",
             render::pendulum::PendulumScene::make
         ),
+    },
+    EnvEntry { id: "CartPole-v1", build: EnvBuild::Ready(make_defaults::<CartPole>), render: None },
+    EnvEntry { id: "Acrobot-v1", build: EnvBuild::Ready(make_defaults::<Acrobot>), render: None },
+    EnvEntry {
+        id: "MountainCar-v0",
+        build: EnvBuild::Ready(make_defaults::<MountainCar>),
+        render: None,
+    },
+    EnvEntry {
+        id: "MountainCarContinuous-v0",
+        build: EnvBuild::Ready(make_defaults::<MountainCarContinuous>),
+        render: None,
     },
     // Rendered frames: 480 × 480; dt = 0.002 s × frame_skip 4 is 125 steps a second.
     mujoco_entry!(
@@ -521,6 +545,10 @@ mod tests {
             env_ids(),
             [
                 "Pendulum-v1",
+                "CartPole-v1",
+                "Acrobot-v1",
+                "MountainCar-v0",
+                "MountainCarContinuous-v0",
                 "Walker2d-v4",
                 "Hopper-v4",
                 "HalfCheetah-v4",
@@ -538,7 +566,16 @@ mod tests {
     #[cfg(not(feature = "mujoco"))]
     #[test]
     fn mujoco_envs_ask_for_the_feature_without_it() {
-        assert_eq!(env_ids(), ["Pendulum-v1"]);
+        assert_eq!(
+            env_ids(),
+            [
+                "Pendulum-v1",
+                "CartPole-v1",
+                "Acrobot-v1",
+                "MountainCar-v0",
+                "MountainCarContinuous-v0"
+            ]
+        );
         assert!(find_env("Walker2d-v4").is_some(), "registered in every build");
         let err = make_many("Walker2d-v4", 1).err().unwrap();
         assert_eq!(err, EnvError::FeatureDisabled { id: "Walker2d-v4".into(), feature: "mujoco" });

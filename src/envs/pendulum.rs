@@ -7,6 +7,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use super::classic_control::{float32, pow2};
 use super::{Env, EnvError, EnvSpec, Step, check_action, parse_snapshot};
 
 const G: f64 = 10.0;
@@ -54,7 +55,7 @@ impl Pendulum {
 
     fn obs(&self) -> Vec<f64> {
         // Gymnasium builds the observation as float32 from f64 values.
-        [self.th.cos(), self.th.sin(), self.thdot].iter().map(|&v| v as f32 as f64).collect()
+        float32(&[self.th.cos(), self.th.sin(), self.thdot])
     }
 }
 
@@ -71,13 +72,6 @@ struct PendulumSnapshot {
 /// Wraps an angle to [-π, π) as numpy's `((x + π) % 2π) - π` (floored modulo).
 fn angle_normalize(x: f64) -> f64 {
     (x + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI) - std::f64::consts::PI
-}
-
-/// `x ** 2` as Python and NumPy compute it: C's `pow(x, 2.0)`, which glibc does not always
-/// round like `x * x` (1 ulp apart in Gymnasium's traces). `black_box` keeps the compiler
-/// from rewriting the call into `x * x`. Off glibc, the system `pow` may differ in the last bit.
-fn pow2(x: f64) -> f64 {
-    x.powf(std::hint::black_box(2.0))
 }
 
 impl Env for Pendulum {

@@ -1,6 +1,7 @@
 //! The environments against Gymnasium 1.1.1: every env replays the reference traces of
 //! `tests/fixtures/` bit for bit, and its reset distribution and API behave as Gymnasium's.
 
+mod classic_control;
 mod pendulum_parity;
 
 #[cfg(feature = "mujoco")]

@@ -64,8 +64,9 @@ fn out_of_range_values_name_key_value_and_range() {
         ("nn.actor_hidden=[]", "nn.actor_hidden = [] is not allowed"),
         (
             "env.id=\"Foo-v0\"",
-            "env.id = \"Foo-v0\" is not allowed (allowed: Pendulum-v1, Walker2d-v4, Hopper-v4, \
-             HalfCheetah-v4, Swimmer-v4, InvertedPendulum-v4, InvertedDoublePendulum-v4, \
+            "env.id = \"Foo-v0\" is not allowed (allowed: Pendulum-v1, CartPole-v1, Acrobot-v1, \
+             MountainCar-v0, MountainCarContinuous-v0, Walker2d-v4, Hopper-v4, HalfCheetah-v4, \
+             Swimmer-v4, InvertedPendulum-v4, InvertedDoublePendulum-v4, \
              Reacher-v4, Ant-v4, Humanoid-v4, HumanoidStandup-v4)",
         ),
         (
