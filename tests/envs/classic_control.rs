@@ -166,7 +166,8 @@ fn assert_uniform(name: &str, xs: &[f64], low: f64, high: f64) {
 #[test]
 fn reset_distributions_are_gymnasiums() {
     // (id, per state component: Some((low, high)) uniform, None fixed at 0.)
-    let cases: [(&str, Vec<Option<(f64, f64)>>); 4] = [
+    type Component = Option<(f64, f64)>;
+    let cases: [(&str, Vec<Component>); 4] = [
         ("CartPole-v1", vec![Some((-0.05, 0.05)); 4]),
         ("Acrobot-v1", vec![Some((-0.1, 0.1)); 4]),
         ("MountainCar-v0", vec![Some((-0.6, -0.4)), None]),

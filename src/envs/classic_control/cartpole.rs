@@ -79,10 +79,8 @@ impl Physics for CartPolePhysics {
         let xacc = temp - POLEMASS_LENGTH * thetaacc * costheta / TOTAL_MASS;
         let [x, theta] = [x + TAU * x_dot, theta + TAU * theta_dot];
         self.state = [x, x_dot + TAU * xacc, theta, theta_dot + TAU * thetaacc];
-        let terminated = x < -X_THRESHOLD
-            || x > X_THRESHOLD
-            || theta < -THETA_THRESHOLD_RADIANS
-            || theta > THETA_THRESHOLD_RADIANS;
+        let terminated = !(-X_THRESHOLD..=X_THRESHOLD).contains(&x)
+            || !(-THETA_THRESHOLD_RADIANS..=THETA_THRESHOLD_RADIANS).contains(&theta);
         let reward = match (terminated, self.steps_beyond_terminated) {
             (false, _) => 1.0,
             (true, None) => {

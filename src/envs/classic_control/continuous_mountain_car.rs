@@ -85,7 +85,7 @@ impl MountainCarContinuousPhysics {
         let kind = if self.float32 { Kind::F32 } else { Kind::F64 };
         let (position, velocity) = (Num(self.position, kind), Num(self.velocity, kind));
         // `min(max(action[0], -1.0), 1.0)` returns the Python bound only when it clips.
-        let clipped = action < MIN_ACTION || action > MAX_ACTION;
+        let clipped = !(MIN_ACTION..=MAX_ACTION).contains(&action);
         let force =
             Num(action.clamp(MIN_ACTION, MAX_ACTION), if clipped { Kind::Py } else { Kind::F64 });
         let three_position =
