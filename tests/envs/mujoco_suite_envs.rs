@@ -290,5 +290,5 @@ fn unknown_env_ids_list_every_known_id() {
     for entry in cinder::envs::REGISTRY {
         assert!(message.contains(entry.id), "{} is missing from: {message}", entry.id);
     }
-    assert_eq!(cinder::envs::REGISTRY.len(), 11, "{message}");
+    assert_eq!(cinder::envs::REGISTRY.len(), 15, "{message}");
 }
