@@ -4,15 +4,17 @@
 # everything; the learning code is too slow unoptimised); then the two tests that are scripts:
 # a crate outside the repository built on cinder with and without MuJoCo
 # (scripts/downstream_test.sh), and a sweep run as a job array on a real one-node Slurm that
-# the script starts and stops (scripts/slurm_sweep_test.sh; it needs root, as the daemons do).
+# the script starts and stops (scripts/slurm_sweep_test.sh; it needs root, as the daemons do:
+# without root the run fails at once, since a test that did not run has not passed).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+if [ "$(id -u)" != 0 ]; then
+    echo "test.sh: the Slurm sweep test (scripts/slurm_sweep_test.sh) needs root to start munged," \
+        "slurmctld and slurmd; a test that cannot run fails the run (checked first): rerun as root" >&2
+    exit 1
+fi
 bash scripts/setup_mujoco.sh
 bash scripts/setup_render.sh
 cargo test --release "$@"
 bash scripts/downstream_test.sh
-if [ "$(id -u)" = 0 ]; then
-    bash scripts/slurm_sweep_test.sh
-else
-    echo "test.sh: the Slurm sweep test needs root (it starts munged, slurmctld, slurmd); skipped" >&2
-fi
+bash scripts/slurm_sweep_test.sh
