@@ -207,17 +207,32 @@ mod tests {
         Tensor::from_data(TensorData::new(values.to_vec(), [values.len()]), device)
     }
 
+    /// The loss at (log π, H, V) with the fixed δ and R of the test.
+    fn loss_at(log_prob: &[f32], entropy: f32, value: &[f32], device: &Device) -> f64 {
+        let (_, _, loss) = a2c_loss(
+            t(log_prob, device),
+            t(&[entropy], device),
+            t(value, device),
+            t(&[2.0, -1.0], device),
+            t(&[1.0, 1.0], device),
+            0.5,
+            0.1,
+        );
+        loss.into_scalar::<f32>() as f64
+    }
+
     #[test]
-    fn loss_matches_hand_computation_and_the_advantage_gets_no_gradient() {
+    fn loss_and_its_gradient_match_hand_computation_and_finite_differences() {
         let device = Device::flex().autodiff();
-        let log_prob = t(&[-1.0, -2.0], &device).require_grad();
-        let value = t(&[0.5, -0.5], &device).require_grad();
-        let advantage = t(&[2.0, -1.0], &device).require_grad();
+        let (lp, h, v) = ([-1.0f32, -2.0], 1.5f32, [0.5f32, -0.5]);
+        let log_prob = t(&lp, &device).require_grad();
+        let entropy = t(&[h], &device).require_grad();
+        let value = t(&v, &device).require_grad();
         let (actor, critic, loss) = a2c_loss(
             log_prob.clone(),
-            t(&[1.5], &device),
+            entropy.clone(),
             value.clone(),
-            advantage.clone().detach(),
+            t(&[2.0, -1.0], &device),
             t(&[1.0, 1.0], &device),
             0.5,
             0.1,
@@ -229,12 +244,42 @@ mod tests {
         assert!((read(loss.clone()) - (0.625 - 0.15)).abs() < 1e-6);
         let grads = loss.backward();
         let host = |t: Tensor<1>| t.into_data().try_into_vec::<f32>().unwrap();
-        // ∂L/∂log π = −δ / n; ∂L/∂V = vf_coef · 2(V − R) / n.
-        let close = |got: Vec<f32>, want: [f32; 2]| {
-            assert!(got.iter().zip(want).all(|(g, w)| (g - w).abs() < 1e-6), "{got:?} vs {want:?}")
+        let (g_lp, g_h, g_v) = (
+            host(log_prob.grad(&grads).unwrap()),
+            host(entropy.grad(&grads).unwrap()),
+            host(value.grad(&grads).unwrap()),
+        );
+        let close = |got: &[f32], want: &[f64], what: &str| {
+            let ok = got.iter().zip(want).all(|(&g, w)| (g as f64 - w).abs() < 1e-4);
+            assert!(ok && got.len() == want.len(), "{what}: {got:?} vs {want:?}");
         };
-        close(host(log_prob.grad(&grads).unwrap()), [-1.0, 0.5]);
-        close(host(value.grad(&grads).unwrap()), [-0.25, -0.75]);
-        assert!(advantage.grad(&grads).is_none(), "δ is a constant of the actor loss");
+        // Closed form: ∂L/∂log π = −δ / n; ∂L/∂H = −ent_coef; ∂L/∂V = vf_coef · 2(V − R) / n.
+        close(&g_lp, &[-1.0, 0.5], "∂L/∂log π");
+        close(&g_h, &[-0.1], "∂L/∂H");
+        close(&g_v, &[-0.25, -0.75], "∂L/∂V");
+        // Central differences of the loss itself (exact up to rounding: L is quadratic).
+        let eps = 1e-2;
+        let diff = |plus: f64, minus: f64| (plus - minus) / (2.0 * eps as f64);
+        let bump = |x: &[f32], i: usize, d: f32| {
+            let mut y = x.to_vec();
+            y[i] += d;
+            y
+        };
+        let fd_lp: Vec<f64> = (0..2)
+            .map(|i| {
+                let f = |d| loss_at(&bump(&lp, i, d), h, &v, &device);
+                diff(f(eps), f(-eps))
+            })
+            .collect();
+        let fd_v: Vec<f64> = (0..2)
+            .map(|i| {
+                let f = |d| loss_at(&lp, h, &bump(&v, i, d), &device);
+                diff(f(eps), f(-eps))
+            })
+            .collect();
+        let fd_h = diff(loss_at(&lp, h + eps, &v, &device), loss_at(&lp, h - eps, &v, &device));
+        close(&g_lp, &fd_lp, "∂L/∂log π by differences");
+        close(&g_h, &[fd_h], "∂L/∂H by differences");
+        close(&g_v, &fd_v, "∂L/∂V by differences");
     }
 }
