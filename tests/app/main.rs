@@ -1,5 +1,6 @@
 //! The `cinder` app as a user runs it: the command line, sweeps (local and Slurm), rendering,
-//! ONNX export checked in onnxruntime, stop and resume, the Pendulum yardstick.
+//! ONNX export checked in onnxruntime, TensorBoard logs read by TensorBoard, stop and resume,
+//! the Pendulum yardstick.
 
 #[path = "../support.rs"]
 mod support;
@@ -10,4 +11,20 @@ mod render;
 #[cfg(feature = "mujoco")]
 mod resume;
 mod sweep;
+mod tensorboard;
 mod yardstick;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The pinned Python venv's python (`scripts/reference/venv.sh` makes it if needed).
+fn venv_python() -> PathBuf {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let out = Command::new("bash").arg(root.join("scripts/reference/venv.sh")).output().unwrap();
+    assert!(
+        out.status.success(),
+        "the Python venv could not be made: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    PathBuf::from(String::from_utf8(out.stdout).unwrap().trim())
+}

@@ -3,7 +3,7 @@
 //! rounding, with the observation normalisation folded in, for tanh and relu networks with
 //! and without the mean squash.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 use cinder::config::Config;
@@ -27,17 +27,6 @@ normalize_obs = true
 every = 0
 episodes = 2
 "#;
-
-fn venv_python() -> PathBuf {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let out = Command::new("bash").arg(root.join("scripts/reference/venv.sh")).output().unwrap();
-    assert!(
-        out.status.success(),
-        "the Python venv could not be made: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    PathBuf::from(String::from_utf8(out.stdout).unwrap().trim())
-}
 
 fn check(name: &str, overrides: &[&str]) {
     let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
@@ -63,7 +52,7 @@ fn check(name: &str, overrides: &[&str]) {
     std::fs::write(&cases, json.to_string()).unwrap();
 
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/onnx/run_onnx.py");
-    let run = Command::new(venv_python()).arg(script).arg(&model).arg(&cases).output().unwrap();
+    let run = Command::new(crate::venv_python()).arg(script).arg(&model).arg(&cases).output().unwrap();
     let (stdout, stderr) =
         (String::from_utf8_lossy(&run.stdout), String::from_utf8_lossy(&run.stderr));
     assert!(run.status.success(), "{name}: {stdout}{stderr}");

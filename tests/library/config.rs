@@ -1,4 +1,4 @@
-//! Config parsing and validation: every shipped config loads, and each kind of bad input is
+//! Config parsing and validation: every shipped config loads and trains, and each kind of bad input is
 //! an error that names the file, the key, the value and what is allowed.
 
 use cinder::config::{AgentConfig, Config, ConfigError};
@@ -19,18 +19,55 @@ fn err(text: &str, overrides: &[&str]) -> String {
     Config::from_toml_str(text, "test.toml", &overrides).unwrap_err().to_string()
 }
 
-#[test]
-fn every_shipped_config_loads() {
+/// The shipped configs (`configs/*.toml`), sorted.
+fn shipped_configs() -> Vec<std::path::PathBuf> {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs");
-    let mut n = 0;
-    for entry in std::fs::read_dir(dir).unwrap() {
-        let path = entry.unwrap().path();
-        if path.extension().is_some_and(|e| e == "toml") {
-            Config::load(&path, &[]).unwrap_or_else(|e| panic!("{e}"));
-            n += 1;
-        }
+    let mut paths: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|entry| entry.unwrap().path())
+        .filter(|path| path.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    paths.sort();
+    paths
+}
+
+/// Every shipped config loads and, shortened to two updates and a one-episode evaluation at
+/// the end, trains: the whole budget, its updates and a finite evaluation return. Without the
+/// `mujoco` feature the MuJoCo configs must fail, naming the feature.
+#[test]
+fn every_shipped_config_loads_and_trains_two_updates() {
+    let paths = shipped_configs();
+    let names: Vec<String> =
+        paths.iter().map(|p| p.file_name().unwrap().to_string_lossy().into_owned()).collect();
+    // The configs the README and the examples name are among them.
+    for name in ["ppo_pendulum.toml", "a2c_pendulum.toml", "ppo_walker.toml", "a2c_walker.toml"] {
+        assert!(names.iter().any(|n| n == name), "{name} not in {names:?}");
     }
-    assert!(n >= 2);
+    for path in &paths {
+        let shown = path.display();
+        let mut config = Config::load(path, &[]).unwrap_or_else(|e| panic!("{e}"));
+        let per_update = (config.agent.n_steps() * config.env.n_envs) as u64;
+        config.train.total_steps = 2 * per_update;
+        config.eval.every = 0;
+        config.eval.episodes = 1;
+        let dir = std::env::temp_dir().join(format!(
+            "cinder-config-{}-{}",
+            std::process::id(),
+            path.file_stem().unwrap().to_string_lossy()
+        ));
+        let _ = std::fs::remove_dir_all(&dir);
+        let result = cinder::train::train(&config, &cinder::train::TrainOptions::new(&dir));
+        let _ = std::fs::remove_dir_all(&dir);
+        if !cfg!(feature = "mujoco") && config.env.id != "Pendulum-v1" {
+            let e = result.err().unwrap_or_else(|| panic!("{shown} trained without mujoco"));
+            assert!(e.to_string().contains("mujoco"), "{shown}: {e}");
+            continue;
+        }
+        let summary = result.unwrap_or_else(|e| panic!("{shown}: {e}"));
+        assert_eq!((summary.env_steps, summary.updates), (2 * per_update, 2), "{shown}");
+        let eval = summary.final_eval.unwrap_or_else(|| panic!("{shown}: no evaluation"));
+        assert!(eval.return_mean.is_finite(), "{shown}: {}", eval.return_mean);
+    }
 }
 
 #[test]

@@ -1,5 +1,6 @@
 //! The library through its public API, as another crate uses it: training, checkpoints,
-//! evaluation, configs, and the shape of the source.
+//! evaluation, configs, learning on Pendulum-v1, the Pendulum yardstick, and the shape of the
+//! source.
 
 #[path = "../support.rs"]
 mod support;
@@ -11,3 +12,4 @@ mod checkpoint;
 mod config;
 mod config_keys;
 mod eval;
+mod learning;
