@@ -435,10 +435,25 @@ mod tests {
 
     #[test]
     fn difference_names_the_first_differing_field() {
-        let mut other = spec();
-        assert_eq!(spec().difference(&other), None);
-        other.action_high[1] = 0.5;
-        assert_eq!(spec().difference(&other).unwrap(), "action_high is [1.0, 0.5], not [1.0, 0.0]");
+        // An equal spec made apart (its vectors are other allocations) is no difference.
+        let equal = EnvSpec { id: String::from("Test-v0"), ..spec() };
+        assert_eq!(spec().difference(&equal), None);
+        type Change = fn(&mut EnvSpec);
+        let cases: [(Change, &str); 7] = [
+            (|s| s.id = "Other-v0".into(), "id is \"Other-v0\", not \"Test-v0\""),
+            (|s| s.obs_dim = 3, "obs_dim is 3, not 2"),
+            (|s| s.act_dim = 1, "act_dim is 1, not 2"),
+            (|s| s.action_low[0] = -2.0, "action_low is [-2.0, 0.0], not [-1.0, 0.0]"),
+            (|s| s.action_high[1] = 0.5, "action_high is [1.0, 0.5], not [1.0, 0.0]"),
+            (|s| s.max_episode_steps = 11, "max_episode_steps is 11, not 10"),
+            // Two fields differ: the first is named.
+            (|s| (s.obs_dim, s.act_dim) = (5, 5), "obs_dim is 5, not 2"),
+        ];
+        for (change, message) in cases {
+            let mut other = spec();
+            change(&mut other);
+            assert_eq!(spec().difference(&other).as_deref(), Some(message));
+        }
     }
 
     #[test]

@@ -192,7 +192,8 @@ fn find_cycle(edges: &BTreeMap<ModPath, BTreeSet<ModPath>>) -> Option<Vec<String
 #[test]
 fn no_module_imports_a_sibling_that_imports_it_back() {
     let crates = crates();
-    assert!(crates.len() >= 2, "the library and the cinder app");
+    let roots: Vec<&PathBuf> = crates.iter().map(|(root, _)| root).collect();
+    assert_eq!(roots, [&src(), &src().join("bin/cinder")], "the library and the cinder app");
     for (root, files) in &crates {
         let edges = sibling_graph(root, files);
         if let Some(cycle) = find_cycle(&edges) {

@@ -393,7 +393,11 @@ mod tests {
             grid: vec![Grid::parse("agent.lr=1,2").unwrap()],
             base: Config::default(),
         };
-        assert_eq!(a.difference(&a), None);
+        // The same sweep as its sweep.toml reads back, from another cinder version: the same.
+        let recorded: SweepSpec = toml::from_str(&toml::to_string(&a).unwrap()).unwrap();
+        let mut again = a.clone();
+        again.cinder_version = "0.0.0".into();
+        assert_eq!(again.difference(&recorded), None);
         let mut b = a.clone();
         b.seeds = vec![0, 1, 2];
         assert_eq!(b.difference(&a).unwrap(), "seeds: the sweep has 0-1, this command gives 0-2");
