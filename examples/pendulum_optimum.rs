@@ -7,7 +7,8 @@
 //! dynamics. The returned action sequence is scored by replaying it on cinder's own
 //! `Pendulum` env, so every figure printed is a return that some action sequence achieves: it
 //! is a lower bound on the optimum (a policy must act without knowing the future, so no policy
-//! can beat the optimum of each episode).
+//! can beat the optimum of each episode). `--out` stores each episode's actions with its
+//! return, so the file can be checked by replaying them.
 //!
 //! Run: `cargo run --release --example pendulum_optimum [-- RUN_SEEDS... [--sets N]]`
 //! (defaults: the evaluation episodes of run seeds 0–4, and the `cinder eval --seed 1..=30`
@@ -272,6 +273,7 @@ fn yardstick_set(label: String, seed: u64, solved: &[Solved]) -> YardstickSet {
             start_state: vec![s.th0, s.w0],
             optimum: s.optimum,
             kind: kind(swings(s.th0, s.w0, &s.actions)),
+            actions: s.actions.clone(),
         })
         .collect();
     YardstickSet {

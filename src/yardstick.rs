@@ -1,8 +1,9 @@
 //! Regret against a yardstick: the best return known for each episode of an evaluation set
 //! (for Pendulum-v1, found by optimal control in `examples/pendulum_optimum.rs` and stored in
-//! `data/pendulum_yardstick.json`). The regret of a policy on an episode is that best return
-//! minus the policy's return; `cinder eval --yardstick FILE` prints it per episode and grouped
-//! by the kind of start the yardstick labels each episode with.
+//! `data/pendulum_yardstick.json`, with the actions that score it). The regret of a policy on
+//! an episode is that best return minus the policy's return; `cinder eval --yardstick FILE`
+//! prints it per episode and grouped by the kind of start the yardstick labels each episode
+//! with.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -51,6 +52,10 @@ pub struct YardstickEpisode {
     pub optimum: f64,
     /// The kind of start (see [`Yardstick::kinds`]).
     pub kind: String,
+    /// The actions that score `optimum` from `start_state`, one step after another (each
+    /// step's action values in a row: Pendulum's torque), so that the figure can be checked
+    /// by replaying them.
+    pub actions: Vec<f64>,
 }
 
 /// A yardstick that cannot be used for an evaluation.

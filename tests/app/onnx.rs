@@ -52,7 +52,8 @@ fn check(name: &str, overrides: &[&str]) {
     std::fs::write(&cases, json.to_string()).unwrap();
 
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/onnx/run_onnx.py");
-    let run = Command::new(crate::venv_python()).arg(script).arg(&model).arg(&cases).output().unwrap();
+    let run =
+        Command::new(crate::venv_python()).arg(script).arg(&model).arg(&cases).output().unwrap();
     let (stdout, stderr) =
         (String::from_utf8_lossy(&run.stdout), String::from_utf8_lossy(&run.stderr));
     assert!(run.status.success(), "{name}: {stdout}{stderr}");

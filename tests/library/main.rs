@@ -13,3 +13,4 @@ mod config;
 mod config_keys;
 mod eval;
 mod learning;
+mod yardstick;
