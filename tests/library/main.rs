@@ -1,5 +1,6 @@
 //! The library through its public API, as another crate uses it: training, its observers,
-//! checkpoints, run directories, evaluation, configs, and the shape of the source.
+//! checkpoints, run directories, evaluation, configs, learning on Pendulum-v1, the Pendulum
+//! yardstick, and the shape of the source.
 
 #[path = "../support.rs"]
 mod support;
@@ -11,5 +12,7 @@ mod checkpoint;
 mod config;
 mod config_keys;
 mod eval;
+mod learning;
 mod observer;
 mod run_dir;
+mod yardstick;
