@@ -31,7 +31,7 @@ fn tensorboard_reads_the_scalars_of_train_csv_and_eval_csv() {
     let config = Config::from_toml_str(RUN, "tensorboard", &[]).unwrap();
     let dir = std::env::temp_dir().join(format!("cinder-tensorboard-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    train(&config, &TrainOptions::new(&dir)).unwrap();
+    train(&config, &TrainOptions::new(&dir), &mut []).unwrap();
     let train_csv = std::fs::read_to_string(dir.join("train.csv")).unwrap();
     assert!(train_csv.contains(",,"), "some update without a finished episode:\n{train_csv}");
 

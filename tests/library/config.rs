@@ -56,7 +56,8 @@ fn every_shipped_config_loads_and_trains_two_updates() {
             path.file_stem().unwrap().to_string_lossy()
         ));
         let _ = std::fs::remove_dir_all(&dir);
-        let result = cinder::train::train(&config, &cinder::train::TrainOptions::new(&dir));
+        let result =
+            cinder::train::train(&config, &cinder::train::TrainOptions::new(&dir), &mut []);
         let _ = std::fs::remove_dir_all(&dir);
         if !cfg!(feature = "mujoco") && config.env.id != "Pendulum-v1" {
             let e = result.err().unwrap_or_else(|| panic!("{shown} trained without mujoco"));

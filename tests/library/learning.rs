@@ -26,7 +26,7 @@ fn best_return(file: &str, steps: u64, bound: f64) -> (f64, Option<u64>) {
         path.file_stem().unwrap().to_string_lossy()
     ));
     let _ = std::fs::remove_dir_all(&dir);
-    let summary = train(&config, &TrainOptions::new(&dir)).unwrap();
+    let summary = train(&config, &TrainOptions::new(&dir), &mut []).unwrap();
     std::fs::remove_dir_all(&dir).unwrap();
     let best = summary.best_eval.expect("evaluations every 10 000 steps").return_mean;
     eprintln!("{file}: best {best:.1}, first at {bound}: {:?}", summary.first_step_at_target);
