@@ -90,6 +90,7 @@ pub mod optim;
 pub mod policy;
 pub mod run_dir;
 pub mod seeding;
+pub mod stats;
 pub mod train;
 pub mod yardstick;
 

@@ -28,8 +28,9 @@ ver="$("$py" -c 'import sys; print("%d.%d" % sys.version_info[:2])' 2>/dev/null)
 rm -f "$stamp"
 "$py" -m venv "$venv" >&2 \
     || fail "could not create $venv with $py -m venv (Debian: apt-get install python3-venv)"
+# Wheels only, but for rliable, published as a source distribution alone (pure Python).
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check --only-binary=:all: \
-    -r "$req" >&2 \
+    --no-binary=rliable -r "$req" >&2 \
     || fail "pip could not install $req from PyPI into $venv (network or index problem, see above)"
 echo "$want" > "$stamp"
 echo "$venv/bin/python"

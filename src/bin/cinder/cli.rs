@@ -8,10 +8,12 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Args, Parser, Subcommand};
 
-use crate::plot::{EVAL_RETURN, learning_curves};
+use crate::plot::{EVAL_RETURN, learning_curves, performance_profiles};
 use crate::report::{RunGroup, Skipped, common_target, find_runs, group_runs};
+use crate::statistics::{across_envs, compare, normalizations};
 use cinder::config::Config;
 use cinder::policy::Policy;
+use cinder::stats::{Bootstrap, DEFAULT_PROFILE_REPS, DEFAULT_REPS};
 use cinder::train::{LogLines, Observer, TrainError, TrainOptions, train};
 
 /// On-policy deep RL (A2C, PPO) in Rust: train, evaluate and benchmark agents.
@@ -116,6 +118,34 @@ struct ReportArgs {
     /// [default: by algorithm, env and every key that differs between runs].
     #[arg(long, value_name = "KEY")]
     group_by: Option<String>,
+    /// The probability that a run of A ends above a run of B, with its 95 % interval: each a
+    /// group label as the table prints it, or `KEY=VALUE[,KEY=VALUE...]` selecting runs.
+    #[arg(long, num_args = 2, value_names = ["A", "B"])]
+    compare: Vec<String>,
+    #[command(flatten)]
+    stats: StatsArgs,
+}
+
+/// The bootstrap and normalisation of `report` and `plot --profile` (docs/guide/statistics.md).
+#[derive(Debug, Args)]
+struct StatsArgs {
+    /// Seed of the bootstrap's resampling.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    seed: u64,
+    /// Bootstrap repetitions [default: 50000, rliable's; 2000 for --profile, rliable's too].
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    reps: Option<u64>,
+    /// Random and reference scores per env, overriding and extending the built-in ones: a TOML
+    /// table per env id, e.g. `[Walker2d-v4]` with `random = 2.6` and `reference = 3589`.
+    #[arg(long, value_name = "FILE")]
+    normalize: Option<PathBuf>,
+}
+
+impl StatsArgs {
+    fn bootstrap(&self, default_reps: usize) -> Bootstrap {
+        let reps = self.reps.map_or(default_reps, |r| r as usize);
+        Bootstrap { reps, seed: self.seed, ..Bootstrap::default() }
+    }
 }
 
 #[derive(Debug, Args)]
@@ -149,6 +179,13 @@ struct PlotArgs {
     /// With --metric: average the column over this many consecutive updates.
     #[arg(long, value_name = "UPDATES", default_value_t = 10, requires = "metric")]
     window: usize,
+    /// Performance profiles instead of learning curves: per group, the fraction of runs whose
+    /// final evaluation is above each threshold, with 95 % bootstrap bands (normalised scores
+    /// when the groups span several envs).
+    #[arg(long, conflicts_with = "metric")]
+    profile: bool,
+    #[command(flatten)]
+    stats: StatsArgs,
 }
 
 #[derive(Debug, Args)]
@@ -359,9 +396,17 @@ fn run_report(args: ReportArgs) -> Result<(), String> {
     }
     let groups = group_runs(runs, args.group_by.as_deref())?;
     let target = args.target.or_else(|| common_target(&groups));
-    print!("{}", crate::report::groups_table(&groups, target));
+    let boot = args.stats.bootstrap(DEFAULT_REPS);
+    print!("{}", crate::report::groups_table(&groups, target, &boot));
     if let [group] = &groups[..] {
         print!("\n{}", crate::report::seeds_table(group, target));
+    }
+    let table = normalizations(args.stats.normalize.as_deref())?;
+    if let Some(across) = across_envs(&groups, &table, &boot) {
+        print!("\n{across}");
+    }
+    if let [a, b] = &args.compare[..] {
+        print!("\n{}", compare(a, b, &groups, &boot)?);
     }
     Ok(())
 }
@@ -387,6 +432,13 @@ fn run_plot(args: PlotArgs) -> Result<(), String> {
         return Err("no finished run to plot".into());
     }
     let out = args.out.ok_or("give --out FILE (.svg or .png)")?;
+    if args.profile {
+        let table = normalizations(args.stats.normalize.as_deref())?;
+        let boot = args.stats.bootstrap(DEFAULT_PROFILE_REPS);
+        performance_profiles(&out, &args.title, &groups, &table, &boot)?;
+        println!("wrote {}", out.display());
+        return Ok(());
+    }
     let (y_label, target) = match &args.metric {
         Some(column) => {
             for group in &mut groups {

@@ -8,6 +8,7 @@ mod plot;
 mod progress;
 mod render;
 mod report;
+mod statistics;
 mod sweep;
 
 use std::io::IsTerminal;

@@ -9,6 +9,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use cinder::run_dir::{RunDir, TrainLog};
+use cinder::stats::{self, Bootstrap, Interval};
 
 use crate::sweep::{RunState, flatten_table};
 
@@ -309,29 +310,44 @@ fn seconds(s: f64) -> String {
     }
 }
 
-/// One Markdown row per group: final eval (mean, min–max, std over seeds), best eval, AUC,
-/// first step at `target` and how many seeds reach it, the largest drop from best to final,
-/// and wall time.
-pub fn groups_table(groups: &[RunGroup], target: Option<f64>) -> String {
+/// `0.84 [0.60, 1.00]`, or the estimate alone with why there is no interval when there is one
+/// run per task (every resample is the same).
+pub fn with_interval(estimate: f64, interval: Option<Interval>, digits: usize) -> String {
+    match interval {
+        Some(ci) => format!("{estimate:.digits$} [{:.digits$}, {:.digits$}]", ci.lo, ci.hi),
+        None => format!("{estimate:.digits$} (CI undefined: 1 seed)"),
+    }
+}
+
+/// The interval of `stat` over the runs of `scores`, none with a single run.
+pub fn interval_of(boot: &Bootstrap, scores: &[Vec<f64>], stat: fn(&[Vec<f64>]) -> f64) -> Option<Interval> {
+    (scores.len() > 1).then(|| boot.interval(scores, stat))
+}
+
+/// One Markdown row per group: final eval (mean, min–max, std over seeds; IQM and mean with
+/// their 95 % stratified-bootstrap intervals by `boot`), best eval, AUC, first step at `target`
+/// and how many seeds reach it, the largest drop from best to final, and wall time.
+pub fn groups_table(groups: &[RunGroup], target: Option<f64>, boot: &Bootstrap) -> String {
     let Some(first) = groups.first() else { return String::new() };
     let keys: Vec<&str> = first.columns.iter().map(|(k, _)| k.as_str()).collect();
     let target_col = target.map_or(String::new(), |t| format!(" first step ≥ {t} (seeds) |"));
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "| {} | seeds | final eval: mean [min, max] | final std |{target_col} best eval (mean) | \
-         AUC (mean eval) | largest drop best→final | wall s (mean) |",
+        "| {} | seeds | final eval: mean [min, max] | final std | final IQM [95 % CI] | \
+         final mean [95 % CI] |{target_col} best eval (mean) | AUC (mean eval) | \
+         largest drop best→final | wall s (mean) |",
         keys.join(" | ")
     );
-    let aligns = keys.len() + 7 + usize::from(target.is_some());
+    let aligns = keys.len() + 9 + usize::from(target.is_some());
     let _ = writeln!(out, "|{}", "---|".repeat(keys.len()) + &"---:|".repeat(aligns - keys.len()));
     for group in groups {
-        let _ = writeln!(out, "{}", group_row(group, target));
+        let _ = writeln!(out, "{}", group_row(group, target, boot));
     }
     out
 }
 
-fn group_row(group: &RunGroup, target: Option<f64>) -> String {
+fn group_row(group: &RunGroup, target: Option<f64>, boot: &Bootstrap) -> String {
     let values: Vec<&str> = group.columns.iter().map(|(_, v)| v.as_str()).collect();
     let runs = &group.runs;
     let finals: Vec<f64> = runs.iter().map(|r| r.last().1).collect();
@@ -348,12 +364,19 @@ fn group_row(group: &RunGroup, target: Option<f64>) -> String {
             false => format!(" {:.0} ({n}) |", mean(&steps)),
         }
     });
+    let scores: Vec<Vec<f64>> = finals.iter().map(|&f| vec![f]).collect();
+    let cell = |stat: fn(&[Vec<f64>]) -> f64| {
+        with_interval(stat(&scores), interval_of(boot, &scores, stat), 1)
+    };
     format!(
-        "| {} | {} | {:.1} [{lo:.1}, {hi:.1}] | {:.1} |{hit} {:.1} | {:.1} | {drop:.1} | {} |",
+        "| {} | {} | {:.1} [{lo:.1}, {hi:.1}] | {:.1} | {} | {} |{hit} {:.1} | {:.1} | {drop:.1} \
+         | {} |",
         values.join(" | "),
         runs.len(),
         mean(&finals),
         std_dev(&finals),
+        cell(stats::aggregate_iqm),
+        cell(stats::aggregate_mean),
         mean(&bests),
         mean(&aucs),
         seconds(mean(&walls))
@@ -457,12 +480,14 @@ mod tests {
         assert_eq!(by_algo.len(), 2);
         assert_eq!(by_algo[0].runs.len(), 3);
         assert!(group_runs(runs, Some("agent.nope")).unwrap_err().contains("no run has this key"));
-        let table = groups_table(&groups, Some(-4.0));
+        let boot = Bootstrap { reps: 1000, ..Bootstrap::default() };
+        let table = groups_table(&groups, Some(-4.0), &boot);
         assert!(
-            table.contains("| ppo | Pendulum-v1 | 1 | 2 | -3.0 [-5.0, -1.0] | 2.0 | 10 (1 of 2) |"),
+            table.contains("| ppo | Pendulum-v1 | 1 | 2 | -3.0 [-5.0, -1.0] | 2.0 | -3.0 [-5.0, -1.0] |"),
             "{table}"
         );
         assert!(table.contains("not reached (0 of 1)"), "{table}");
+        assert!(table.contains("| -10.0 (CI undefined: 1 seed) |"), "{table}");
         assert!(seeds_table(&groups[1], None).contains("over 1 seed: -10.0"));
         assert!(seeds_table(&groups[1], None).contains("| 0.40 |"));
     }
