@@ -66,10 +66,7 @@ pub fn probability_of_improvement(x: &[Vec<f64>], y: &[Vec<f64>]) -> f64 {
             if xs == ys {
                 return 0.5;
             }
-            let u: f64 = xs
-                .iter()
-                .flat_map(|a| ys.iter().map(move |b| pair_win(*a, *b)))
-                .sum();
+            let u: f64 = xs.iter().flat_map(|a| ys.iter().map(move |b| pair_win(*a, *b))).sum();
             u / (xs.len() * ys.len()) as f64
         })
         .collect();
@@ -263,7 +260,12 @@ pub const REFERENCES: [Reference; 10] = [
     reference("Reacher-v4", -43.4, -4.1, "Tianshou PPO, 1M steps"),
 ];
 
-const fn reference(env: &'static str, random: f64, reference: f64, source: &'static str) -> Reference {
+const fn reference(
+    env: &'static str,
+    random: f64,
+    reference: f64,
+    source: &'static str,
+) -> Reference {
     Reference { env, scores: Normalization { random, reference }, source }
 }
 
@@ -289,7 +291,10 @@ mod tests {
         // 3 values: nothing cut.
         assert_eq!(aggregate_iqm(&runs(&[0.0, 1.0, 5.0])), 2.0);
         // Over all runs and tasks flattened.
-        assert_eq!(aggregate_iqm(&[vec![1.0, 8.0], vec![2.0, 7.0], vec![3.0, 6.0], vec![4.0, 5.0]]), 4.5);
+        assert_eq!(
+            aggregate_iqm(&[vec![1.0, 8.0], vec![2.0, 7.0], vec![3.0, 6.0], vec![4.0, 5.0]]),
+            4.5
+        );
     }
 
     #[test]
@@ -298,7 +303,10 @@ mod tests {
         assert_eq!(aggregate_mean(&scores), (1.0 + 2.0 + 4.0) / 3.0);
         assert_eq!(aggregate_median(&scores), 2.0);
         assert_eq!(aggregate_median(&[vec![0.0, 1.0]]), 0.5);
-        assert_eq!(aggregate_optimality_gap(&[vec![0.5, 2.0], vec![1.0, 0.0]], 1.0), 1.0 - 2.5 / 4.0);
+        assert_eq!(
+            aggregate_optimality_gap(&[vec![0.5, 2.0], vec![1.0, 0.0]], 1.0),
+            1.0 - 2.5 / 4.0
+        );
     }
 
     #[test]
@@ -344,7 +352,8 @@ mod tests {
         let scores = [vec![0.0, 1.0], vec![0.5, 2.0]];
         assert_eq!(score_distribution(&scores, &[-1.0, 0.0, 1.0, 2.0]), [1.0, 0.75, 0.25, 0.0]);
         assert_eq!(linspace(0.0, 1.0, 5), [0.0, 0.25, 0.5, 0.75, 1.0]);
-        let (curve, bands) = Bootstrap { reps: 500, ..Bootstrap::default() }.profile(&scores, &[0.0]);
+        let (curve, bands) =
+            Bootstrap { reps: 500, ..Bootstrap::default() }.profile(&scores, &[0.0]);
         assert_eq!(curve, [0.75]);
         assert!(bands[0].lo <= 0.75 && 0.75 <= bands[0].hi);
     }

@@ -28,7 +28,8 @@ every = 0
 episodes = 2
 "#;
 
-fn venv_python() -> PathBuf {
+/// The pinned Python venv's python (made if missing).
+pub(crate) fn venv_python() -> PathBuf {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let out = Command::new("bash").arg(root.join("scripts/reference/venv.sh")).output().unwrap();
     assert!(

@@ -320,7 +320,11 @@ pub fn with_interval(estimate: f64, interval: Option<Interval>, digits: usize) -
 }
 
 /// The interval of `stat` over the runs of `scores`, none with a single run.
-pub fn interval_of(boot: &Bootstrap, scores: &[Vec<f64>], stat: fn(&[Vec<f64>]) -> f64) -> Option<Interval> {
+pub fn interval_of(
+    boot: &Bootstrap,
+    scores: &[Vec<f64>],
+    stat: fn(&[Vec<f64>]) -> f64,
+) -> Option<Interval> {
     (scores.len() > 1).then(|| boot.interval(scores, stat))
 }
 
@@ -483,7 +487,9 @@ mod tests {
         let boot = Bootstrap { reps: 1000, ..Bootstrap::default() };
         let table = groups_table(&groups, Some(-4.0), &boot);
         assert!(
-            table.contains("| ppo | Pendulum-v1 | 1 | 2 | -3.0 [-5.0, -1.0] | 2.0 | -3.0 [-5.0, -1.0] |"),
+            table.contains(
+                "| ppo | Pendulum-v1 | 1 | 2 | -3.0 [-5.0, -1.0] | 2.0 | -3.0 [-5.0, -1.0] |"
+            ),
             "{table}"
         );
         assert!(table.contains("not reached (0 of 1)"), "{table}");

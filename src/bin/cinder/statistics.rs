@@ -65,7 +65,8 @@ fn matrix(tasks: &[(String, Vec<f64>)]) -> (Vec<Vec<f64>>, Option<String>) {
         .filter(|(_, s)| s.len() > n)
         .map(|(t, s)| format!("{t}: its first {n} of {} seeds", s.len()))
         .collect();
-    let note = (!cut.is_empty()).then(|| format!("({}, as every env needs as many)", cut.join("; ")));
+    let note =
+        (!cut.is_empty()).then(|| format!("({}, as every env needs as many)", cut.join("; ")));
     (rows, note)
 }
 
@@ -94,7 +95,8 @@ pub fn compare(a: &str, b: &str, groups: &[RunGroup], boot: &Bootstrap) -> Resul
     let (x, y) = (finals_by_env(&select(a, groups)?), finals_by_env(&select(b, groups)?));
     let common: Vec<&String> = x.keys().filter(|env| y.contains_key(*env)).collect();
     if common.is_empty() {
-        let envs = |m: &BTreeMap<String, Vec<f64>>| m.keys().cloned().collect::<Vec<_>>().join(", ");
+        let envs =
+            |m: &BTreeMap<String, Vec<f64>>| m.keys().cloned().collect::<Vec<_>>().join(", ");
         return Err(format!(
             "--compare {a} {b}: no env has runs of both ({a}: {}; {b}: {})",
             envs(&x),
@@ -118,7 +120,9 @@ pub fn compare(a: &str, b: &str, groups: &[RunGroup], boot: &Bootstrap) -> Resul
         seeds(ys.len()),
         envs.join(", ")
     );
-    for note in [x_note.map(|n| format!("A {n}")), y_note.map(|n| format!("B {n}"))].into_iter().flatten() {
+    for note in
+        [x_note.map(|n| format!("A {n}")), y_note.map(|n| format!("B {n}"))].into_iter().flatten()
+    {
         let _ = writeln!(out, "{note}");
     }
     Ok(out)
@@ -190,7 +194,8 @@ fn algo_row(
     table: &BTreeMap<String, Normalization>,
     boot: &Bootstrap,
 ) -> Result<(String, Option<String>), String> {
-    let of_algo = |g: &&RunGroup| g.runs[0].config.get("agent.algo").is_some_and(|v| bare(v) == algo);
+    let of_algo =
+        |g: &&RunGroup| g.runs[0].config.get("agent.algo").is_some_and(|v| bare(v) == algo);
     let mut by_env: BTreeMap<String, &RunGroup> = BTreeMap::new();
     let mut unknown = Vec::new();
     for group in groups.iter().filter(of_algo) {
@@ -202,14 +207,21 @@ fn algo_row(
         }
     }
     if by_env.is_empty() {
-        return Err(format!("no reference score for {} (give --normalize FILE)", unknown.join(", ")));
+        return Err(format!(
+            "no reference score for {} (give --normalize FILE)",
+            unknown.join(", ")
+        ));
     }
     let tasks: Vec<(String, Vec<f64>)> = by_env
         .iter()
-        .map(|(env, g)| (env.clone(), g.runs.iter().map(|r| table[env].normalize(r.last().1)).collect()))
+        .map(|(env, g)| {
+            (env.clone(), g.runs.iter().map(|r| table[env].normalize(r.last().1)).collect())
+        })
         .collect();
     let (scores, cut) = matrix(&tasks);
-    let cell = |stat: fn(&[Vec<f64>]) -> f64| with_interval(stat(&scores), interval_of(boot, &scores, stat), 3);
+    let cell = |stat: fn(&[Vec<f64>]) -> f64| {
+        with_interval(stat(&scores), interval_of(boot, &scores, stat), 3)
+    };
     let envs: Vec<&str> = by_env.keys().map(String::as_str).collect();
     let row = format!(
         "| {algo} | {} | {} | {} | {} | {} | {} |\n",
@@ -220,8 +232,12 @@ fn algo_row(
         cell(stats::aggregate_mean),
         cell(|s| stats::aggregate_optimality_gap(s, 1.0)),
     );
-    let skipped = (!unknown.is_empty())
-        .then(|| format!("{algo}: left out {} (no reference score; give --normalize FILE)", unknown.join(", ")));
+    let skipped = (!unknown.is_empty()).then(|| {
+        format!(
+            "{algo}: left out {} (no reference score; give --normalize FILE)",
+            unknown.join(", ")
+        )
+    });
     let note = match (cut.map(|c| format!("{algo} {c}")), skipped) {
         (Some(a), Some(b)) => Some(format!("{a}\n{b}")),
         (a, b) => a.or(b),
