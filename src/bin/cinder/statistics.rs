@@ -163,27 +163,31 @@ pub fn across_envs(
     if finals_by_env(&runs).len() < 2 {
         return None;
     }
-    let mut out = String::from(
-        "Across envs, normalised final eval (0 = random policy, 1 = reference; 95 % CIs):\n\n\
-         | algo | envs | seeds per env | IQM | median | mean | optimality gap |\n\
-         |---|---|---:|---:|---:|---:|---:|\n",
-    );
+    let mut rows = String::new();
     let mut notes = Vec::new();
     let algos: std::collections::BTreeSet<&str> =
         runs.iter().filter_map(|r| r.config.get("agent.algo").map(|v| bare(v))).collect();
     for algo in algos {
         match algo_row(algo, groups, table, boot) {
             Ok((row, note)) => {
-                out.push_str(&row);
+                rows.push_str(&row);
                 notes.extend(note);
             }
             Err(why) => notes.push(format!("{algo}: {why}")),
         }
     }
-    for note in notes {
-        let _ = write!(out, "\n{note}");
+    let mut out = String::new();
+    if !rows.is_empty() {
+        out.push_str(
+            "Across envs, normalised final eval (0 = random policy, 1 = reference; 95 % CIs):\n\n\
+             | algo | envs | seeds per env | IQM | median | mean | optimality gap |\n\
+             |---|---|---:|---:|---:|---:|---:|\n",
+        );
+        out.push_str(&rows);
     }
-    out.push('\n');
+    for note in notes {
+        let _ = writeln!(out, "Across envs: {note}");
+    }
     Some(out)
 }
 
