@@ -15,6 +15,9 @@ const RLIABLE_REPS: usize = 5_000;
 /// cinder's: rliable's default.
 const CINDER_REPS: usize = stats::DEFAULT_REPS;
 
+/// An aggregate of a `runs × tasks` matrix.
+type Aggregate = fn(&[Vec<f64>]) -> f64;
+
 fn matrix(value: &serde_json::Value) -> Vec<Vec<f64>> {
     serde_json::from_value(value.clone()).unwrap()
 }
@@ -80,7 +83,7 @@ fn statistics_match_rliable() {
     let (points, intervals) = (&reference["points"], &reference["intervals"]);
 
     let gap = |s: &[Vec<f64>]| stats::aggregate_optimality_gap(s, 1.0);
-    let aggregates: [(&str, fn(&[Vec<f64>]) -> f64); 4] = [
+    let aggregates: [(&str, Aggregate); 4] = [
         ("iqm", stats::aggregate_iqm),
         ("mean", stats::aggregate_mean),
         ("median", stats::aggregate_median),
