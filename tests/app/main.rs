@@ -1,6 +1,7 @@
 //! The `cinder` app as a user runs it: the command line, sweeps (local and Slurm), rendering,
-//! ONNX export checked in onnxruntime, TensorBoard logs read by TensorBoard, stop and resume,
-//! the Pendulum yardstick.
+//! The `cinder` app as a user runs it: the command line, sweeps (local and Slurm), rendering,
+//! ONNX export checked in onnxruntime, TensorBoard logs read by TensorBoard, statistics checked
+//! against rliable, stop and resume, the Pendulum yardstick.
 
 #[path = "../support.rs"]
 mod support;
@@ -10,6 +11,7 @@ mod onnx;
 mod render;
 #[cfg(feature = "mujoco")]
 mod resume;
+mod stats;
 mod sweep;
 mod tensorboard;
 mod yardstick;
