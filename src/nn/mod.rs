@@ -1,21 +1,40 @@
-//! Networks: the MLP, parameter init, the diagonal Gaussian, and the actor and critic modules.
+//! Networks: the MLP, parameter init, the policy distributions (policy heads), and the actor and
+//! critic modules.
+//!
+//! ### Policy heads
+//!
+//! - [`DiagGaussian`] for Box actions:
+//!   log π(a|s) = Σ_d [ −(a_d − μ_d)² / (2σ_d²) − log σ_d − ½ log 2π ], H = Σ_d [ ½ + ½ log 2π + log σ_d ].
+//! - [`Categorical`] for Discrete(n), from logits z: log π(a|s) = z_a − log Σ_b exp z_b (a
+//!   log-softmax), H = −Σ_a p_a log p_a with p = softmax(z).
+//! - [`MultiCategorical`] for MultiDiscrete(nvec), independent categoricals over consecutive
+//!   slices of the logits: log π(a|s) = Σ_i log π_i(a_i|s), H = Σ_i H_i.
+//!
+//! Both categoricals take an optional action mask (`false` = not allowed): masked logits become
+//! [`MASKED_LOGIT`] before the softmax, so masked actions have probability 0, are never the
+//! mode, add 0 to the entropy and have log-probability −∞; a row allowing nothing is
+//! [`CategoricalError::NothingAllowed`].
 //!
 //! Every tensor here lives on a burn [`Device`](burn::tensor::Device); training uses the flex
 //! CPU backend under autodiff. Rollouts and evaluation act with a host copy of the parameters
 //! ([`HostActorCritic`]).
 
 mod actor_critic;
+mod categorical;
 mod gaussian;
 mod host;
 mod init;
 mod mlp;
+mod multi_categorical;
 mod tanh;
 
 pub use actor_critic::{Actor, ActorCritic, Critic};
+pub use categorical::{Categorical, CategoricalError, MASKED_LOGIT};
 pub use gaussian::DiagGaussian;
 pub use host::HostActorCritic;
 pub use init::{Init, orthogonal};
 pub use mlp::{Activation, DenseLayer, Mlp, MlpConfig};
+pub use multi_categorical::MultiCategorical;
 pub use tanh::{tanh, tanh_f32};
 
 use serde::{Deserialize, Serialize};
