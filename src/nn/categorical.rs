@@ -210,7 +210,7 @@ fn log_prob_segments<'a>(
     mask: Option<&'a [bool]>,
 ) -> Result<impl Iterator<Item = Result<Vec<Vec<f64>>, CategoricalError>> + 'a, CategoricalError> {
     let width: usize = nvec.iter().sum();
-    if nvec.is_empty() || nvec.contains(&0) || logits.len() % width != 0 {
+    if nvec.is_empty() || nvec.contains(&0) || !logits.len().is_multiple_of(width) {
         return Err(CategoricalError::Shape(format!("{} logits for nvec {nvec:?}", logits.len())));
     }
     if let Some(mask) = mask
