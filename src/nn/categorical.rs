@@ -85,7 +85,8 @@ impl Categorical {
                 mask.dims()
             )));
         }
-        let allowed: Vec<bool> = mask.clone().any_dim(1).into_data().try_into_vec_as().unwrap();
+        let allowed: Vec<bool> =
+            mask.clone().any_dim(1).into_data().try_into_vec_as().expect("a bool mask");
         if let Some(row) = allowed.iter().position(|&any| !any) {
             return Err(CategoricalError::NothingAllowed { row, component });
         }
