@@ -9,6 +9,7 @@ use std::process::ExitCode;
 use cinder::agents::PPOConfig;
 use cinder::config::{AgentConfig, Config};
 use cinder::envs::{Env, EnvError, EnvSpec, Step, VecEnv, check_action, make_many};
+use cinder::run_dir::RunDir;
 use cinder::train::{Summary, TrainError, TrainOptions, train_with};
 
 /// How far one step moves the point at full push.
@@ -100,7 +101,7 @@ fn copies(n: usize) -> Result<VecEnv, EnvError> {
 fn train(config: &Config, options: &TrainOptions) -> Result<Summary, TrainError> {
     let (venv, eval_venv) = (copies(4)?, copies(config.eval.episodes)?);
     let mut agent = config.agent.build(venv.spec(), &config.nn, config.train.seed);
-    train_with(config, options, agent.as_mut(), venv, eval_venv)
+    train_with(config, options, &mut [], agent.as_mut(), venv, eval_venv)
 }
 
 fn main() -> ExitCode {
@@ -124,14 +125,18 @@ fn main() -> ExitCode {
 
     let run_dir = std::env::temp_dir().join(format!("cinder-downstream-{}", std::process::id()));
     let result = train(&config, &TrainOptions::new(&run_dir));
-    // The first evaluation, at step 0, is of the untrained policy.
-    let evals = std::fs::read_to_string(run_dir.join("eval.csv")).unwrap_or_default();
+    // The first evaluation, at step 0, is of the untrained policy (read back as cinder wrote it).
+    let evals = RunDir::new(&run_dir).read_eval();
     let _ = std::fs::remove_dir_all(&run_dir);
     let summary = match result {
         Ok(summary) => summary,
         Err(e) => return fail(&format!("training: {e}")),
     };
-    let untrained = evals.lines().nth(1).and_then(|row| row.split(',').nth(1)?.parse::<f64>().ok());
+    let evals = match evals {
+        Ok(evals) => evals,
+        Err(e) => return fail(&format!("reading the run's evaluations: {e}")),
+    };
+    let untrained = evals.first().map(|row| row.point.return_mean);
     let (Some(first), Some(last)) = (untrained, summary.final_eval.map(|e| e.return_mean)) else {
         return fail("no evaluation at step 0 and at the end");
     };
