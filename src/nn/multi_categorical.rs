@@ -73,7 +73,7 @@ impl MultiCategorical {
         })
     }
 
-    /// Σ_i H[π_i] per state.
+    /// Σ_i H(π_i) per state.
     ///
     /// # Shapes
     /// - → `[batch]`
