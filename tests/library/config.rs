@@ -61,7 +61,9 @@ fn every_shipped_config_loads_and_trains_two_updates() {
         let _ = std::fs::remove_dir_all(&dir);
         // An env of a feature this build lacks (MuJoCo's, without `mujoco`) must say so.
         if !cinder::envs::env_ids().contains(&config.env.id.as_str()) {
-            assert!(!cfg!(feature = "mujoco"), "{shown}: {} is not built", config.env.id);
+            if cfg!(feature = "mujoco") {
+                panic!("{shown}: {} is not built with every feature on", config.env.id);
+            }
             let e = result.err().unwrap_or_else(|| panic!("{shown} trained without mujoco"));
             assert!(e.to_string().contains("mujoco"), "{shown}: {e}");
             continue;
