@@ -53,6 +53,13 @@ pub enum RenderError {
     },
     /// The drawing backend failed (MuJoCo's renderer, EGL), with its message and what to do.
     Backend(String),
+    /// This build lacks the cargo features that draw the env.
+    FeatureDisabled {
+        /// The env.
+        env: String,
+        /// The features it needs.
+        features: &'static str,
+    },
 }
 
 impl fmt::Display for RenderError {
@@ -65,6 +72,11 @@ impl fmt::Display for RenderError {
                 write!(f, "a {env} state has {expected} values, got {got}")
             }
             RenderError::Backend(message) => f.write_str(message),
+            RenderError::FeatureDisabled { env, features } => write!(
+                f,
+                "{env} frames need the {features} cargo feature(s): build cinder with them \
+                 (on by default)"
+            ),
         }
     }
 }
@@ -122,13 +134,16 @@ pub struct RenderEntry {
 
 impl RenderEntry {
     /// A scene of this env drawing frames as `options` ask.
-    pub fn scene(&self, env_id: &str, options: &SceneOptions) -> Result<Box<dyn Scene>, String> {
+    pub fn scene(
+        &self,
+        env_id: &str,
+        options: &SceneOptions,
+    ) -> Result<Box<dyn Scene>, RenderError> {
         match self.scene {
-            SceneBuild::Ready(make) => make(options).map_err(|e| e.to_string()),
-            SceneBuild::FeatureDisabled(features) => Err(format!(
-                "{env_id} frames need the {features} cargo feature(s): build cinder with them \
-                 (on by default)"
-            )),
+            SceneBuild::Ready(make) => make(options),
+            SceneBuild::FeatureDisabled(features) => {
+                Err(RenderError::FeatureDisabled { env: env_id.to_string(), features })
+            }
         }
     }
 }

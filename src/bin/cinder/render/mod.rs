@@ -97,7 +97,7 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
     let look = env_look(&env_id)?;
     let (width, height) = (args.width.unwrap_or(look.width), args.height.unwrap_or(look.height));
     let options = SceneOptions { width, height, fast: args.fast };
-    let mut scene = look.scene(&env_id, &options)?;
+    let mut scene = look.scene(&env_id, &options).map_err(|e| e.to_string())?;
     let seed = chosen_eval_seed(&opened[0].1.config, args.seed, args.episodes_of_run_seed);
     let mut tiles = Vec::new();
     for (dir, ckpt) in &opened {
@@ -267,7 +267,7 @@ impl Movie<'_> {
     ) {
         let mut scene = match self.look.scene(&self.env_id, &self.options) {
             Ok(scene) => scene,
-            Err(e) => return drop(sender.send(Err(e))),
+            Err(e) => return drop(sender.send(Err(e.to_string()))),
         };
         for &(episode, k) in frames.iter().skip(lane).step_by(lanes) {
             let image = self.compose(scene.as_mut(), episode, k);
