@@ -33,9 +33,7 @@ impl Line {
         let spec = EnvSpec {
             id: "Line-v0".into(),
             obs_dim: 1,
-            act_dim: 1,
-            action_low: vec![-1.0],
-            action_high: vec![1.0],
+            action_space: ActionSpace::Box { low: vec![-1.0], high: vec![1.0] },
             max_episode_steps: 32,
         };
         Line { spec, x: 0.0, t: 0, rng: ChaCha8Rng::seed_from_u64(0) }
@@ -56,8 +54,8 @@ impl Env for Line {
         vec![self.x]
     }
 
-    fn step(&mut self, action: &[f64]) -> Result<Step, EnvError> {
-        cinder::envs::check_action(&self.spec, action)?;
+    fn step(&mut self, action: Action<'_>) -> Result<Step, EnvError> {
+        let action = self.spec.box_action(action)?;
         self.x += 0.2 * action[0].clamp(-1.0, 1.0);
         self.t += 1;
         let truncated = self.t >= self.spec.max_episode_steps;
@@ -134,7 +132,8 @@ impl Agent for LinearAgent {
         Self::GAMMA
     }
 
-    fn act(&mut self, obs: &[f32], deterministic: bool) -> PolicyStep {
+    fn act(&mut self, obs: &[f32], _masks: Option<&[bool]>, deterministic: bool) -> PolicyStep {
+        // A Box env gives no action masks.
         let nets = self.nets.valid();
         let x = self.obs_tensor(obs).inner();
         let mean = Self::host(nets.mean.forward(x.clone()));

@@ -10,7 +10,7 @@ use std::process::ExitCode;
 
 use cinder::agents::PPOConfig;
 use cinder::config::{AgentConfig, Config};
-use cinder::envs::{Env, EnvError, EnvSpec, Step, VecEnv, check_action, parse_snapshot};
+use cinder::envs::{Action, ActionSpace, Env, EnvError, EnvSpec, Step, VecEnv, parse_snapshot};
 use cinder::run_dir::RunDir;
 use cinder::train::{TrainOptions, train_with};
 use rand::{Rng, SeedableRng};
@@ -32,9 +32,7 @@ impl PointMass {
             spec: EnvSpec {
                 id: "PointMass".into(),
                 obs_dim: 4,
-                act_dim: 2,
-                action_low: vec![-1.0; 2],
-                action_high: vec![1.0; 2],
+                action_space: ActionSpace::Box { low: vec![-1.0; 2], high: vec![1.0; 2] },
                 max_episode_steps: 50,
             },
             state: [0.0; 4],
@@ -58,8 +56,8 @@ impl Env for PointMass {
         self.state.to_vec()
     }
 
-    fn step(&mut self, action: &[f64]) -> Result<Step, EnvError> {
-        check_action(&self.spec, action)?;
+    fn step(&mut self, action: Action<'_>) -> Result<Step, EnvError> {
+        let action = self.spec.box_action(action)?;
         let [x, y, vx, vy] = self.state;
         let (fx, fy) = (action[0].clamp(-1.0, 1.0), action[1].clamp(-1.0, 1.0));
         // Semi-implicit Euler with a little damping.

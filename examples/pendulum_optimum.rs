@@ -16,7 +16,7 @@
 //! --episodes N`. `--grids 720x721x81,1024x1025x41` sets the DP grids (θ × θ̇ × torque points;
 //! default `360x361x41,512x513x41`).
 
-use cinder::envs::{Env, Pendulum};
+use cinder::envs::{Action, Env, Pendulum};
 use cinder::seeding::{Stream, derive_seed, stream_seed};
 use cinder::yardstick::{Yardstick, YardstickEpisode, YardstickSet};
 use clap::Parser;
@@ -191,7 +191,7 @@ fn refine(th0: f64, thdot0: f64, start: Vec<f64>) -> Vec<f64> {
 fn score_on_env(seed: u64, actions: &[f64]) -> f64 {
     let mut env = Pendulum::new();
     env.reset(Some(seed));
-    actions.iter().map(|&u| env.step(&[u]).expect("a valid action").reward).sum()
+    actions.iter().map(|&u| env.step(Action::Box(&[u])).expect("a valid action").reward).sum()
 }
 
 /// One solved episode: its start, the best action sequence found and its return.

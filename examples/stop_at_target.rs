@@ -11,7 +11,7 @@
 
 use std::process::ExitCode;
 
-use cinder::envs::{check_action, parse_snapshot};
+use cinder::envs::parse_snapshot;
 use cinder::prelude::*;
 
 /// Stop once the deterministic policy's mean return reaches this.
@@ -38,8 +38,8 @@ impl Env for Line {
         self.t = 0;
         vec![self.x]
     }
-    fn step(&mut self, action: &[f64]) -> Result<Step, EnvError> {
-        check_action(&self.spec, action)?;
+    fn step(&mut self, action: Action<'_>) -> Result<Step, EnvError> {
+        let action = self.spec.box_action(action)?;
         self.x += 0.1 * action[0].clamp(-1.0, 1.0);
         self.t += 1;
         let truncated = self.t >= self.spec.max_episode_steps;
@@ -66,9 +66,7 @@ fn copies(n: usize) -> VecEnv {
     let spec = EnvSpec {
         id: "Line".into(),
         obs_dim: 1,
-        act_dim: 1,
-        action_low: vec![-1.0],
-        action_high: vec![1.0],
+        action_space: ActionSpace::Box { low: vec![-1.0], high: vec![1.0] },
         max_episode_steps: 20,
     };
     let line =

@@ -37,6 +37,8 @@ pub struct Collector {
     venv: VecEnv,
     /// Raw observations of the copies' current states, `[N, obs_dim]`.
     obs: Vec<f64>,
+    /// Action masks of the copies' current states, `[N, Σ nvec]`, if the env gives them.
+    masks: Option<Vec<bool>>,
     /// Observation statistics (updated while collecting) or `None` if disabled.
     pub obs_norm: Option<ObsNormalizer>,
     /// Reward scaling (updated while collecting) or `None` if disabled.
@@ -53,8 +55,9 @@ impl Collector {
         reward_scaler: Option<RewardScaler>,
     ) -> Result<Self, EnvError> {
         let obs = venv.reset(seed)?;
-        let mut collector =
-            Collector { venv, obs, obs_norm, reward_scaler, timing: CollectTiming::default() };
+        let masks = venv.masks()?;
+        let timing = CollectTiming::default();
+        let mut collector = Collector { venv, obs, masks, obs_norm, reward_scaler, timing };
         collector.update_obs_stats();
         Ok(collector)
     }
@@ -86,7 +89,10 @@ impl Collector {
             )));
         }
         venv.restore(&state.envs)?;
-        Ok(Collector { venv, obs: state.obs, obs_norm, reward_scaler, timing: state.timing })
+        // A mask is a function of the env's state, which the snapshot restored.
+        let masks = venv.masks()?;
+        let (obs, timing) = (state.obs, state.timing);
+        Ok(Collector { venv, obs, masks, obs_norm, reward_scaler, timing })
     }
 
     /// Everything [`Collector::restore`] needs but the normalisers; fails if an env does not
@@ -135,7 +141,11 @@ impl Collector {
             n_steps,
             n_envs: n,
             obs_dim: spec.obs_dim,
-            act_dim: spec.act_dim,
+            act_dim: spec.act_dim(),
+            mask_dim: match self.masks {
+                Some(_) => spec.action_space.mask_len().unwrap_or(0),
+                None => 0,
+            },
             ..Rollout::default()
         };
         let mut episodes = Vec::new();
@@ -143,7 +153,7 @@ impl Collector {
         let mut env_time = Duration::ZERO;
         for _ in 0..n_steps {
             let obs = self.policy_obs(&self.obs);
-            let policy = agent.act(&obs, false);
+            let policy = agent.act(&obs, self.masks.as_deref(), false);
             let actions: Vec<f64> = policy.actions.iter().map(|&a| a as f64).collect();
             let t = Instant::now();
             let step = self.venv.step(&actions)?;
@@ -178,6 +188,9 @@ impl Collector {
 
             r.obs.extend(obs);
             r.actions.extend(policy.actions);
+            if let Some(masks) = self.masks.take() {
+                r.masks.extend(masks);
+            }
             r.log_probs.extend(policy.log_probs);
             r.values.extend(policy.values);
             r.rewards.extend(rewards);
@@ -186,6 +199,7 @@ impl Collector {
             r.final_values.extend(final_values);
             episodes.extend(step.episodes);
             self.obs = step.obs;
+            self.masks = step.masks;
             self.update_obs_stats();
         }
         r.last_values = agent.values(&self.policy_obs(&self.obs));

@@ -1,4 +1,5 @@
-//! Deterministic evaluation: the policy's mean action, one episode on each of K env copies
+//! Deterministic evaluation: the policy's mode (the Gaussian's mean, the most likely allowed
+//! discrete action), one episode on each of K env copies
 //! reset from seeds derived from one evaluation seed (so every evaluation of a run, and
 //! `cinder eval` with the same seed, starts from the same K states).
 
@@ -40,7 +41,7 @@ pub fn evaluate(
     obs_norm: Option<&ObsNormalizer>,
     seed: u64,
 ) -> Result<EvalResult, EnvError> {
-    play(venv, obs_norm, seed, |obs| agent.act(obs, true).actions)
+    play(venv, obs_norm, seed, |obs, masks| agent.act(obs, masks, true).actions)
 }
 
 /// As [`evaluate`], with a snapshot of an agent's policy (e.g. on a thread other than the
@@ -51,18 +52,20 @@ pub fn evaluate_snapshot(
     obs_norm: Option<&ObsNormalizer>,
     seed: u64,
 ) -> Result<EvalResult, EnvError> {
-    play(venv, obs_norm, seed, |obs| policy.mode(obs))
+    play(venv, obs_norm, seed, |obs, masks| policy.mode(obs, masks))
 }
 
-/// The episodes of [`evaluate`], with `mode` giving the actions for policy observations.
+/// The episodes of [`evaluate`], with `mode` giving the actions for policy observations
+/// under the env's action masks.
 fn play(
     venv: &mut VecEnv,
     obs_norm: Option<&ObsNormalizer>,
     seed: u64,
-    mut mode: impl FnMut(&[f32]) -> Vec<f32>,
+    mut mode: impl FnMut(&[f32], Option<&[bool]>) -> Vec<f32>,
 ) -> Result<EvalResult, EnvError> {
     let n = venv.len();
     let mut obs = venv.reset(seed)?;
+    let mut masks = venv.masks()?;
     let mut returns = vec![0.0; n];
     let mut lengths = vec![0usize; n];
     let mut done = vec![false; n];
@@ -71,7 +74,8 @@ fn play(
             Some(norm) => norm.normalize(&obs),
             None => obs.iter().map(|&x| x as f32).collect(),
         };
-        let actions: Vec<f64> = mode(&policy_obs).iter().map(|&a| a as f64).collect();
+        let actions: Vec<f64> =
+            mode(&policy_obs, masks.as_deref()).iter().map(|&a| a as f64).collect();
         // Finished copies are stepped on (auto-reset) but no longer counted.
         let step = venv.step(&actions)?;
         for i in 0..n {
@@ -86,6 +90,7 @@ fn play(
             }
         }
         obs = step.obs;
+        masks = step.masks;
     }
     Ok(EvalResult { returns, lengths })
 }

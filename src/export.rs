@@ -9,6 +9,14 @@
 //! `[batch, act_dim]`: the policy's mean, unclipped (clip it to the action bounds as the env
 //! does).
 //!
+//! A discrete policy (Discrete or MultiDiscrete actions) has two outputs: `logits`, float32
+//! `[batch, Σ nvec]`, the network's raw outputs, and `action`, int64 `[batch, k]`, the most
+//! likely action of each component (ArgMax over its slice of the logits, ties to the lowest
+//! index, as cinder's mode), as the env takes it (`start` added). Exported with
+//! [`ExportOptions::action_mask`], the graph has a second input, `action_mask`, bool
+//! `[batch, Σ nvec]` (`true` = allowed), and masked logits are replaced by
+//! [`MASKED_LOGIT`](crate::nn::MASKED_LOGIT) before the ArgMax.
+//!
 //! The protocol buffer is written here (field numbers of `onnx.proto`): the ONNX crates on
 //! crates.io need protoc or a protobuf runtime for the few messages this takes.
 
@@ -16,8 +24,8 @@ use std::path::Path;
 
 use crate::agents::load_networks;
 use crate::checkpoint::{Checkpoint, CheckpointError};
-use crate::envs::EnvSpec;
-use crate::nn::Activation;
+use crate::envs::{ActionSpace, EnvSpec};
+use crate::nn::{Activation, MASKED_LOGIT};
 use crate::normalize::{CLIP, EPS};
 
 /// The ONNX operator set the exported graph uses.
@@ -26,6 +34,8 @@ pub const OPSET: i64 = 17;
 const IR_VERSION: i64 = 8;
 /// TensorProto data types.
 const FLOAT: i32 = 1;
+const INT64: i32 = 7;
+const BOOL: i32 = 9;
 const DOUBLE: i32 = 11;
 
 /// Protocol-buffer encoding of the fields this module writes.
@@ -73,6 +83,10 @@ fn f32_tensor(name: &str, dims: &[usize], values: &[f32]) -> Message {
     tensor(name, dims, FLOAT, values.iter().flat_map(|v| v.to_le_bytes()).collect())
 }
 
+fn i64_tensor(name: &str, dims: &[usize], values: &[i64]) -> Message {
+    tensor(name, dims, INT64, values.iter().flat_map(|v| v.to_le_bytes()).collect())
+}
+
 fn f64_tensor(name: &str, dims: &[usize], values: &[f64]) -> Message {
     tensor(name, dims, DOUBLE, values.iter().flat_map(|v| v.to_le_bytes()).collect())
 }
@@ -113,13 +127,24 @@ impl Graph {
     }
 }
 
+/// How [`export_onnx`] builds the graph.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct ExportOptions {
+    /// Give a discrete policy the `action_mask` input (for envs that give action masks).
+    pub action_mask: bool,
+}
+
 /// What [`export_onnx`] wrote.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OnnxExport {
     /// Observation width (input `obs`, float64).
     pub obs_dim: usize,
-    /// Action width (output `action`, float32).
+    /// Action width (output `action`: float32 for a Box, int64 for discrete actions).
     pub act_dim: usize,
+    /// Width of the `logits` output of a discrete policy (Σ nvec); `None` for a Box.
+    pub logits_dim: Option<usize>,
+    /// Whether the graph takes the `action_mask` input.
+    pub action_mask: bool,
     /// Whether the observation normalisation is folded into the graph.
     pub normalizes_obs: bool,
     /// Bytes written.
@@ -132,8 +157,16 @@ pub fn export_onnx(
     checkpoint: &Checkpoint,
     spec: &EnvSpec,
     path: &Path,
+    options: ExportOptions,
 ) -> Result<OnnxExport, CheckpointError> {
     checkpoint.check_env(spec)?;
+    if options.action_mask && !spec.action_space.is_discrete() {
+        let why = format!(
+            "{}'s actions are {}: only discrete actions take a mask",
+            spec.id, spec.action_space
+        );
+        return Err(CheckpointError::Mismatch(why));
+    }
     let networks = load_networks(&checkpoint.dir, spec, &checkpoint.config.nn)?;
     let actor = &networks.actor;
     let mut g = Graph::default();
@@ -170,39 +203,106 @@ pub fn export_onnx(
             x = g.node(activation, &[&x], &format!("layer{i}_act"), vec![]);
         }
     }
-    if let Some((centre, half_width)) = actor.mean_squash() {
-        g.constant(f32_tensor("action_centre", &[spec.act_dim], centre));
-        g.constant(f32_tensor("action_half_width", &[spec.act_dim], half_width));
-        let squashed = g.node("Tanh", &[&x], "mean_tanh", vec![]);
-        let scaled = g.node("Mul", &[&squashed, "action_half_width"], "mean_scaled", vec![]);
-        x = g.node("Add", &[&scaled, "action_centre"], "mean_squashed", vec![]);
-    }
-    g.node("Identity", &[&x], "action", vec![]);
+    let mut inputs = vec![value_info("obs", DOUBLE, spec.obs_dim)];
+    let outputs = match &spec.action_space {
+        ActionSpace::Box { .. } => {
+            if let Some((centre, half_width)) = actor.mean_squash() {
+                g.constant(f32_tensor("action_centre", &[centre.len()], centre));
+                g.constant(f32_tensor("action_half_width", &[centre.len()], half_width));
+                let squashed = g.node("Tanh", &[&x], "mean_tanh", vec![]);
+                let scaled =
+                    g.node("Mul", &[&squashed, "action_half_width"], "mean_scaled", vec![]);
+                x = g.node("Add", &[&scaled, "action_centre"], "mean_squashed", vec![]);
+            }
+            g.node("Identity", &[&x], "action", vec![]);
+            vec![value_info("action", FLOAT, spec.act_dim())]
+        }
+        discrete => {
+            let width = discrete.mask_len().expect("a discrete space");
+            if options.action_mask {
+                inputs.push(value_info("action_mask", BOOL, width));
+            }
+            categorical_mode(&mut g, &x, discrete, options.action_mask);
+            vec![value_info("logits", FLOAT, width), value_info("action", INT64, spec.act_dim())]
+        }
+    };
 
-    let bytes = model_bytes(g, checkpoint, spec);
+    let bytes = model_bytes(g, checkpoint, spec, inputs, outputs);
     write_atomically(path, &bytes)?;
     let normalizes_obs = checkpoint.normalizers.obs.is_some();
     Ok(OnnxExport {
         obs_dim: spec.obs_dim,
-        act_dim: spec.act_dim,
+        act_dim: spec.act_dim(),
+        logits_dim: spec.action_space.mask_len(),
+        action_mask: options.action_mask,
         normalizes_obs,
         bytes: bytes.len(),
     })
 }
 
-/// The ModelProto of graph `g`.
-fn model_bytes(g: Graph, checkpoint: &Checkpoint, spec: &EnvSpec) -> Vec<u8> {
+/// The `logits` and `action` outputs of a discrete policy whose network output is `x`: per
+/// component, the ArgMax of its slice of the (masked) logits, plus its `start`.
+fn categorical_mode(g: &mut Graph, x: &str, space: &ActionSpace, masked: bool) {
+    let nvec = space.nvec().expect("a discrete space");
+    let start = match space {
+        ActionSpace::Discrete { start, .. } => vec![*start],
+        ActionSpace::MultiDiscrete { start, .. } => start.clone(),
+        ActionSpace::Box { .. } => unreachable!("a discrete space"),
+    };
+    g.node("Identity", &[x], "logits", vec![]);
+    let scores = if masked {
+        g.constant(f32_tensor("masked_logit", &[], &[MASKED_LOGIT]));
+        g.node("Where", &["action_mask", "logits", "masked_logit"], "logits_masked", vec![])
+    } else {
+        "logits".to_string()
+    };
+    let int_attribute =
+        |name: &str, v: i64| Message::default().string(1, name).int(3, v).int(20, 2);
+    g.constant(i64_tensor("component_axis", &[1], &[1]));
+    let mut offset = 0;
+    let mut modes = Vec::new();
+    for (i, &n) in nvec.iter().enumerate() {
+        let (from, to) = (format!("component{i}_from"), format!("component{i}_to"));
+        g.constant(i64_tensor(&from, &[1], &[offset as i64]));
+        g.constant(i64_tensor(&to, &[1], &[(offset + n) as i64]));
+        let slice = g.node(
+            "Slice",
+            &[&scores, &from, &to, "component_axis"],
+            &format!("component{i}_logits"),
+            vec![],
+        );
+        let attributes = vec![int_attribute("axis", 1), int_attribute("keepdims", 1)];
+        modes.push(g.node("ArgMax", &[&slice], &format!("component{i}_index"), attributes));
+        offset += n;
+    }
+    let refs: Vec<&str> = modes.iter().map(String::as_str).collect();
+    let index = g.node("Concat", &refs, "action_index", vec![int_attribute("axis", 1)]);
+    g.constant(i64_tensor("action_start", &[start.len()], &start));
+    g.node("Add", &[&index, "action_start"], "action", vec![]);
+}
+
+/// The ModelProto of graph `g`, with its inputs and outputs.
+fn model_bytes(
+    g: Graph,
+    checkpoint: &Checkpoint,
+    spec: &EnvSpec,
+    inputs: Vec<Message>,
+    outputs: Vec<Message>,
+) -> Vec<u8> {
+    let out = match spec.action_space {
+        ActionSpace::Box { .. } => "float32 mean action out",
+        _ => "float32 logits and int64 most likely action out",
+    };
     let doc = format!(
-        "cinder {} policy for {} ({} env steps): raw float64 obs in, float32 mean action out",
+        "cinder {} policy for {} ({} env steps): raw float64 obs in, {out}",
         checkpoint.meta.algo, spec.id, checkpoint.meta.env_steps
     );
     let mut graph = g.nodes.into_iter().fold(Message::default(), |m, n| m.message(1, n));
     graph = graph.string(2, "cinder_policy");
     graph = g.initializers.into_iter().fold(graph, |m, t| m.message(5, t));
-    graph = graph
-        .string(10, &doc)
-        .message(11, value_info("obs", DOUBLE, spec.obs_dim))
-        .message(12, value_info("action", FLOAT, spec.act_dim));
+    graph = graph.string(10, &doc);
+    graph = inputs.into_iter().fold(graph, |m, i| m.message(11, i));
+    graph = outputs.into_iter().fold(graph, |m, o| m.message(12, o));
     Message::default()
         .int(1, IR_VERSION)
         .string(2, "cinder")

@@ -1,12 +1,14 @@
 //! # cinder
 //!
 //! On-policy deep reinforcement learning in Rust on [burn]: A2C and PPO-Clip with GAE, with
-//! Gaussian policies for continuous actions, trained through burn's autodiff, on
-//! environments behind one [`Env`] trait (Pendulum-v1 in pure Rust; Walker2d-v4 on MuJoCo
+//! Gaussian policies for Box actions and categorical ones (with action masks) for Discrete
+//! and MultiDiscrete actions, trained through burn's autodiff, on environments behind one
+//! [`Env`] trait (Pendulum-v1 and classic control in pure Rust; Gymnasium's MuJoCo v4 suite
 //! with the `mujoco` feature, on by default), each matching Gymnasium 1.1.1 exactly.
 //!
 //! The few types most programs need are in the [`prelude`]:
-//! - [`Env`], [`EnvSpec`], [`Step`]: an environment of your own; [`VecEnv`] steps copies of it.
+//! - [`Env`], [`EnvSpec`], [`ActionSpace`], [`Action`], [`Step`]: an environment of your own;
+//!   [`VecEnv`] steps copies of it.
 //! - [`Config`]: a run's settings (the TOML files of `configs/` parse into it).
 //! - [`train()`] trains the built-in env and agent a config names; [`train_with`] any
 //!   [`Agent`] (such as [`PPOAgent`], [`A2CAgent`], or one of your own) on any env copies.
@@ -28,8 +30,8 @@
 //!         self.t = 0;
 //!         vec![self.x]
 //!     }
-//!     fn step(&mut self, action: &[f64]) -> Result<Step, EnvError> {
-//!         cinder::envs::check_action(&self.spec, action)?;
+//!     fn step(&mut self, action: Action<'_>) -> Result<Step, EnvError> {
+//!         let action = self.spec.box_action(action)?;
 //!         self.x += 0.1 * action[0].clamp(-1.0, 1.0);
 //!         self.t += 1;
 //!         let truncated = self.t >= self.spec.max_episode_steps;
@@ -44,8 +46,9 @@
 //!
 //! fn copies(n: usize) -> VecEnv {
 //!     let spec = EnvSpec {
-//!         id: "Line".into(), obs_dim: 1, act_dim: 1,
-//!         action_low: vec![-1.0], action_high: vec![1.0], max_episode_steps: 20,
+//!         id: "Line".into(), obs_dim: 1,
+//!         action_space: ActionSpace::Box { low: vec![-1.0], high: vec![1.0] },
+//!         max_episode_steps: 20,
 //!     };
 //!     let envs = (0..n)
 //!         .map(|_| Box::new(Line { spec: spec.clone(), x: 0.0, t: 0 }) as Box<dyn Env>)
@@ -66,7 +69,7 @@
 //!
 //! // Deploy: the best checkpoint with its normalisers, acting on raw observations.
 //! let mut policy = Policy::load_for(&run_dir.join("best"), copies(1).spec())?;
-//! assert_eq!(policy.act(&[0.5], true)?.len(), 1);
+//! assert_eq!(policy.act(&[0.5], None, true)?.len(), 1);
 //! # std::fs::remove_dir_all(&run_dir)?;
 //! # Ok(())
 //! # }
@@ -103,7 +106,7 @@ pub use agents::{A2CAgent, A2CConfig, Agent, AgentConfig, AgentError, PPOAgent, 
 pub use buffer::Rollout;
 pub use checkpoint::{Checkpoint, CheckpointError};
 pub use config::{Config, ConfigError};
-pub use envs::{Env, EnvError, EnvSpec, Step, VecEnv};
+pub use envs::{Action, ActionSpace, Env, EnvError, EnvSpec, Step, VecEnv};
 pub use eval::{EvalResult, evaluate};
 pub use policy::Policy;
 pub use run_dir::{RunDir, RunDirError};
@@ -118,7 +121,7 @@ pub mod prelude {
     pub use crate::buffer::Rollout;
     pub use crate::checkpoint::Checkpoint;
     pub use crate::config::Config;
-    pub use crate::envs::{Env, EnvError, EnvSpec, Step, VecEnv};
+    pub use crate::envs::{Action, ActionSpace, Env, EnvError, EnvSpec, Step, VecEnv};
     pub use crate::eval::{EvalResult, evaluate};
     pub use crate::observer::{Observed, Observer, Signal, StopAtReturn, StopReason};
     pub use crate::policy::Policy;

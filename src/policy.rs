@@ -43,9 +43,17 @@ impl Policy {
         Ok(Policy { checkpoint, spec, agent })
     }
 
-    /// Actions `[n, act_dim]` for raw observations `[n, obs_dim]`: the policy's mean if
-    /// `deterministic`, else samples from it. Actions are not clipped (the env clips them).
-    pub fn act(&mut self, obs: &[f64], deterministic: bool) -> Result<Vec<f64>, EnvError> {
+    /// Actions `[n, act_dim]` for raw observations `[n, obs_dim]`: the policy's mode if
+    /// `deterministic`, else samples from it. Box actions are not clipped (the env clips
+    /// them); discrete ones are each component's index `0..n` (the env's action is
+    /// `start + index`). For an env that gives action masks, `masks` holds one per
+    /// observation (`[n, Σ nvec]`, `true` = allowed), and masked actions are never chosen.
+    pub fn act(
+        &mut self,
+        obs: &[f64],
+        masks: Option<&[bool]>,
+        deterministic: bool,
+    ) -> Result<Vec<f64>, EnvError> {
         let obs_dim = self.spec.obs_dim;
         if obs.is_empty() || !obs.len().is_multiple_of(obs_dim) {
             return Err(EnvError::BadState(format!(
@@ -54,11 +62,34 @@ impl Policy {
                 self.spec.id
             )));
         }
+        if let Some(masks) = masks {
+            self.check_masks(masks, obs.len() / obs_dim)?;
+        }
         let policy_obs: Vec<f32> = match &self.checkpoint.normalizers.obs {
             Some(norm) => norm.normalize(obs),
             None => obs.iter().map(|&x| x as f32).collect(),
         };
-        Ok(self.agent.act(&policy_obs, deterministic).actions.into_iter().map(f64::from).collect())
+        let step = self.agent.act(&policy_obs, masks, deterministic);
+        Ok(step.actions.into_iter().map(f64::from).collect())
+    }
+
+    /// Checks a batch of `rows` action masks against the env's space.
+    fn check_masks(&self, masks: &[bool], rows: usize) -> Result<(), EnvError> {
+        let space = &self.spec.action_space;
+        let bad = |slot: usize, detail: String| EnvError::BadMask {
+            env_id: self.spec.id.clone(),
+            slot,
+            detail,
+        };
+        let width = space.mask_len().ok_or_else(|| bad(0, format!("{space} takes no mask")))?;
+        if masks.len() != rows * width {
+            let detail = format!("{} mask entries for {rows} observations of {space}", masks.len());
+            return Err(bad(0, detail));
+        }
+        for (row, mask) in masks.chunks(width).enumerate() {
+            space.check_mask(mask).map_err(|detail| bad(row, detail))?;
+        }
+        Ok(())
     }
 
     /// Plays one deterministic episode on every copy of `venv`, reset from `seed`, as a run's

@@ -27,12 +27,12 @@ pub fn assert_same_checkpoint(a: &Path, b: &Path) {
     };
     let (mut agent_a, mut agent_b) = (load(a), load(b));
     let obs: Vec<f32> = (0..3 * spec.obs_dim).map(|i| (i as f32 * 0.37).sin()).collect();
-    assert_eq!(agent_a.act(&obs, true), agent_b.act(&obs, true), "{}", b.display());
-    assert_eq!(agent_a.act(&obs, false), agent_b.act(&obs, false), "{}", b.display());
+    assert_eq!(agent_a.act(&obs, None, true), agent_b.act(&obs, None, true), "{}", b.display());
+    assert_eq!(agent_a.act(&obs, None, false), agent_b.act(&obs, None, false), "{}", b.display());
     let mut collector = Collector::new(venv, 5, None, None).unwrap();
     let (rollout, _) = collector.collect(agent_a.as_mut(), config.agent.n_steps()).unwrap();
     let (update_a, update_b) =
         (agent_a.learn(&rollout, 0.5).unwrap(), agent_b.learn(&rollout, 0.5).unwrap());
     assert_eq!(update_a, update_b, "{}: next update", b.display());
-    assert_eq!(agent_a.act(&obs, true), agent_b.act(&obs, true), "{}", b.display());
+    assert_eq!(agent_a.act(&obs, None, true), agent_b.act(&obs, None, true), "{}", b.display());
 }

@@ -183,7 +183,7 @@ impl CoreAlgorithm for A2CAgent {
         let delta = core.tensor1(advantages);
         let target = core.tensor1(returns);
 
-        let (log_prob, entropy, value) = core.model().evaluate(obs, actions);
+        let (log_prob, entropy, value) = core.evaluate(obs, actions, rollout.masks_of(None))?;
         let (actor_loss, critic_loss, loss) =
             a2c_loss(log_prob, entropy.clone(), value, delta, target, c.vf_coef, c.ent_coef);
 

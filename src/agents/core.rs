@@ -8,7 +8,7 @@ use std::path::Path;
 use burn::module::Module;
 use burn::optim::GradientsParams;
 use burn::store::ModuleRecord;
-use burn::tensor::{Device, Tensor, TensorData};
+use burn::tensor::{Bool, Device, Tensor, TensorData};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
@@ -16,7 +16,7 @@ use serde::Serialize;
 use super::{AgentError, CorePolicy, PolicyStep};
 use crate::checks::Checks;
 use crate::envs::EnvSpec;
-use crate::nn::{ActorCritic, DiagGaussian, HostActorCritic, NetConfig};
+use crate::nn::{ActorCritic, CategoricalError, HostActorCritic, NetConfig};
 use crate::optim::FusedOptimizer;
 pub use crate::optim::OptimizerKind;
 
@@ -74,7 +74,7 @@ impl AgentCore {
             max_grad_norm: settings.max_grad_norm,
             rng: ChaCha8Rng::seed_from_u64(policy_seed),
             obs_dim: spec.obs_dim,
-            act_dim: spec.act_dim,
+            act_dim: spec.act_dim(),
             device,
         }
     }
@@ -94,18 +94,21 @@ impl AgentCore {
         self.obs_dim
     }
 
-    /// Acts on policy observations `[n, obs_dim]`: samples from π, or its mean if
+    /// Acts on policy observations `[n, obs_dim]` under `masks` (discrete spaces): samples
+    /// from π, or plays its mode (the Gaussian's mean, the most likely allowed actions) if
     /// `deterministic`.
-    pub fn act(&mut self, obs: &[f32], deterministic: bool) -> PolicyStep {
-        let mean = self.inference.means(obs);
+    ///
+    /// # Panics
+    /// If `masks` does not fit (wrong size, a component with nothing allowed, a mask for a
+    /// Gaussian policy): [`Agent::act`](super::Agent::act) takes masks `VecEnv` checked.
+    pub fn act(&mut self, obs: &[f32], masks: Option<&[bool]>, deterministic: bool) -> PolicyStep {
         let values = self.inference.values(obs);
-        let log_std = self.inference.log_std();
-        let (actions, log_probs) = if deterministic {
-            let lp = DiagGaussian::host_log_prob(&mean, &mean, log_std);
-            (mean, lp)
+        let acted = if deterministic {
+            self.inference.mode(obs, masks)
         } else {
-            DiagGaussian::host_sample(&mean, log_std, &mut self.rng)
+            self.inference.sample(obs, masks, &mut self.rng)
         };
+        let (actions, log_probs) = checked(acted);
         debug_assert_eq!(actions.len(), values.len() * self.act_dim);
         PolicyStep { actions, log_probs, values }
     }
@@ -130,6 +133,23 @@ impl AgentCore {
     pub fn tensor1(&self, data: Vec<f32>) -> Tensor<1> {
         let n = data.len();
         Tensor::from_data(TensorData::new(data, [n]), &self.device)
+    }
+
+    /// log π(a|s) `[batch]`, the entropy term `[1]` and V(s) `[batch]` of rows of a rollout
+    /// (observations `[batch, obs_dim]`, actions `[batch, act_dim]` and, for an env that gives
+    /// masks, their masks `[batch, Σ nvec]`), with autodiff.
+    pub fn evaluate(
+        &self,
+        obs: Tensor<2>,
+        actions: Tensor<2>,
+        masks: Option<Vec<bool>>,
+    ) -> Result<(Tensor<1>, Tensor<1>, Tensor<1>), AgentError> {
+        let masks = masks.map(|m| {
+            let rows = obs.dims()[0];
+            let width = m.len() / rows.max(1);
+            Tensor::<2, Bool>::from_data(TensorData::new(m, [rows, width]), &self.device)
+        });
+        self.model.evaluate(obs, actions, masks).map_err(|e| AgentError::Masks(e.to_string()))
     }
 
     /// Backpropagates `loss`, clips the gradient to the global norm, and takes one optimiser
@@ -220,6 +240,11 @@ fn load_model(model: ActorCritic, dir: &Path) -> Result<ActorCritic, AgentError>
     model
         .try_load_record(record)
         .map_err(|e| bad("model.bpk does not fit this network (architecture differs)", &e))
+}
+
+/// The actions of a host sample or mode, whose masks `VecEnv` checked.
+pub(super) fn checked<T>(acted: Result<T, CategoricalError>) -> T {
+    acted.unwrap_or_else(|e| panic!("{e}: an agent acts under masks VecEnv checked"))
 }
 
 /// The file of a checkpoint holding the optimiser state.

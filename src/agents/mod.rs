@@ -30,7 +30,8 @@ use crate::seeding::{Stream, stream_seed};
 /// What the policy did for a batch of observations.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct PolicyStep {
-    /// `[n, act_dim]` actions (sampled, unclipped; or the mean when deterministic).
+    /// `[n, act_dim]` actions (sampled, unclipped; or the mode when deterministic). Discrete
+    /// actions are each component's index `0..n` as a whole number.
     pub actions: Vec<f32>,
     /// `[n]` log π(a|s) of those actions.
     pub log_probs: Vec<f32>,
@@ -59,6 +60,8 @@ pub enum AgentError {
     NonFinite(String),
     /// A checkpoint could not be written or read, or does not fit this agent.
     Checkpoint(String),
+    /// A rollout's action masks do not fit the policy.
+    Masks(String),
 }
 
 impl fmt::Display for AgentError {
@@ -66,6 +69,7 @@ impl fmt::Display for AgentError {
         match self {
             AgentError::NonFinite(msg) => write!(f, "training diverged: {msg}"),
             AgentError::Checkpoint(msg) => write!(f, "{msg}"),
+            AgentError::Masks(msg) => write!(f, "the rollout's action masks: {msg}"),
         }
     }
 }
@@ -83,8 +87,10 @@ pub trait Agent {
     /// Discount γ, which reward scaling also uses.
     fn gamma(&self) -> f64;
     /// Acts on policy observations `[n, obs_dim]`: samples from π, or plays its mode if
-    /// `deterministic`.
-    fn act(&mut self, obs: &[f32], deterministic: bool) -> PolicyStep;
+    /// `deterministic`. For an env that gives action masks, `masks` holds them (`[n, Σ nvec]`,
+    /// `true` = allowed, checked by [`VecEnv`](crate::envs::VecEnv): each component allows
+    /// something), and a masked action must have probability 0.
+    fn act(&mut self, obs: &[f32], masks: Option<&[bool]>, deterministic: bool) -> PolicyStep;
     /// V(s) of policy observations `[n, obs_dim]`.
     fn values(&mut self, obs: &[f32]) -> Vec<f32>;
     /// Updates from one rollout; `progress` ∈ [0, 1] is the share of the training budget
@@ -106,9 +112,9 @@ pub trait Agent {
 /// A frozen copy of an agent's deterministic policy that can move to another thread, so that
 /// evaluation does not hold up training ([`Agent::policy_snapshot`]).
 pub trait PolicySnapshot: Send {
-    /// The actions `[n, act_dim]` for policy observations `[n, obs_dim]` that
-    /// `Agent::act(obs, true)` returned when the snapshot was taken.
-    fn mode(&mut self, obs: &[f32]) -> Vec<f32>;
+    /// The actions `[n, act_dim]` for policy observations `[n, obs_dim]` (under `masks`)
+    /// that `Agent::act(obs, masks, true)` returned when the snapshot was taken.
+    fn mode(&mut self, obs: &[f32], masks: Option<&[bool]>) -> Vec<f32>;
 }
 
 /// An algorithm on [`AgentCore`]'s networks: what it adds is its name, rollout shape, update and
@@ -150,8 +156,8 @@ impl<T: CoreAlgorithm> Agent for T {
         CoreAlgorithm::gamma(self)
     }
 
-    fn act(&mut self, obs: &[f32], deterministic: bool) -> PolicyStep {
-        self.core_mut().act(obs, deterministic)
+    fn act(&mut self, obs: &[f32], masks: Option<&[bool]>, deterministic: bool) -> PolicyStep {
+        self.core_mut().act(obs, masks, deterministic)
     }
 
     fn values(&mut self, obs: &[f32]) -> Vec<f32> {

@@ -391,7 +391,7 @@ impl PPOAgent {
         }
         let adv = core.tensor1(adv);
 
-        let (log_prob, entropy, value) = core.model().evaluate(obs, actions);
+        let (log_prob, entropy, value) = core.evaluate(obs, actions, r.masks_of(Some(b.idx)))?;
         let PpoLoss { actor_loss, critic_loss, loss, approx_kl, clip_fraction } =
             ppo_loss(log_prob, entropy.clone(), value, old_log_prob, old_value, ret, adv, c);
         let losses = loss_stats(&actor_loss, &critic_loss, &entropy)?;

@@ -19,8 +19,8 @@ impl CorePolicy {
 }
 
 impl PolicySnapshot for CorePolicy {
-    fn mode(&mut self, obs: &[f32]) -> Vec<f32> {
-        // As AgentCore::act with `deterministic`: the Gaussian's mean is its mode.
-        self.inference.means(obs)
+    fn mode(&mut self, obs: &[f32], masks: Option<&[bool]>) -> Vec<f32> {
+        // As AgentCore::act with `deterministic`.
+        super::core::checked(self.inference.mode(obs, masks)).0
     }
 }

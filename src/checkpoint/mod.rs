@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::agents::{Agent, AgentError};
 use crate::config::{Config, ConfigError};
-use crate::envs::EnvSpec;
+use crate::envs::{ActionSpace, EnvSpec};
 use crate::normalize::{ObsNormalizer, RewardScaler};
 
 /// Format version of the folder layout. Format 1 (before cinder's fused optimiser) held
@@ -45,6 +45,10 @@ pub struct CheckpointMeta {
     pub obs_dim: usize,
     /// Action width.
     pub act_dim: usize,
+    /// The env's action space (absent in checkpoints of cinder before discrete actions, which
+    /// were all of Box envs).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub action_space: Option<ActionSpace>,
     /// Env steps trained when written.
     pub env_steps: u64,
     /// Updates done when written.
@@ -348,23 +352,26 @@ impl Checkpoint {
         Ok(Checkpoint { dir: dir.to_path_buf(), meta, config, normalizers })
     }
 
-    /// Checks that the checkpoint is of an env like `spec` (same id and sizes).
+    /// Checks that the checkpoint is of an env like `spec` (same id, sizes and action space).
     pub fn check_env(&self, spec: &EnvSpec) -> Result<(), CheckpointError> {
         let meta = &self.meta;
+        let space = meta.action_space.as_ref().map(ToString::to_string);
+        let space_fits = space.as_ref().is_none_or(|s| *s == spec.action_space.to_string());
         if (meta.env_id.as_str(), meta.obs_dim, meta.act_dim)
-            == (spec.id.as_str(), spec.obs_dim, spec.act_dim)
+            == (spec.id.as_str(), spec.obs_dim, spec.act_dim())
+            && space_fits
         {
             return Ok(());
         }
+        let space = space.unwrap_or_else(|| format!("{} action values", meta.act_dim));
         Err(CheckpointError::Mismatch(format!(
-            "{} is for {} ({} → {}), the envs given are {} ({} → {})",
+            "{} is for {} ({} observation values → {space}), the envs given are {} ({} → {})",
             self.dir.display(),
             meta.env_id,
             meta.obs_dim,
-            meta.act_dim,
             spec.id,
             spec.obs_dim,
-            spec.act_dim
+            spec.action_space
         )))
     }
 

@@ -1,11 +1,12 @@
 //! Environments behind one trait, [`Env`], the vectorised wrapper [`VecEnv`], and the
 //! [`REGISTRY`] of the envs cinder knows by id.
 //!
-//! Observations and actions are `f64` at this boundary, as Gymnasium passes them; learners
-//! convert to `f32`. An environment whose observations are `f32` (Pendulum-v1) returns `f64`
-//! values that hold its `f32` values exactly. A Discrete env (CartPole-v1, Acrobot-v1,
-//! MountainCar-v0) takes one `f64` holding the action index. [`VecEnv`] checks what crosses the boundary: the
-//! specs when it is built ([`EnvSpec::validate`]), every observation as it arrives.
+//! Observations are `f64` at this boundary, as Gymnasium passes them; learners convert to
+//! `f32`. An environment whose observations are `f32` (Pendulum-v1) returns `f64` values that
+//! hold its `f32` values exactly. Actions are of their env's [`ActionSpace`]: Box, Discrete or
+//! MultiDiscrete ([`Action`]); a discrete env may also say which actions are allowed in its
+//! current state ([`Env::action_mask`]). [`VecEnv`] checks what crosses the boundary: the specs
+//! when it is built ([`EnvSpec::validate`]), every observation and mask as it arrives.
 //!
 //! # Cargo features
 //!
@@ -61,6 +62,7 @@ mod pendulum;
 #[cfg(feature = "mujoco")]
 mod reacher;
 pub mod render;
+mod space;
 #[cfg(feature = "mujoco")]
 mod swimmer;
 mod vec_env;
@@ -70,7 +72,7 @@ mod walker2d;
 #[cfg(feature = "mujoco")]
 pub use ant::{Ant, AntModel, AntTask};
 pub use classic_control::{
-    Acrobot, AcrobotPhysics, CartPole, CartPolePhysics, ClassicEnv, DiscretePhysics, MountainCar,
+    Acrobot, AcrobotPhysics, CartPole, CartPolePhysics, ClassicEnv, MountainCar,
     MountainCarContinuous, MountainCarContinuousPhysics, MountainCarPhysics, Physics,
 };
 #[cfg(feature = "mujoco")]
@@ -90,6 +92,7 @@ pub use inverted_pendulum::{InvertedPendulum, InvertedPendulumModel, InvertedPen
 pub use pendulum::Pendulum;
 #[cfg(feature = "mujoco")]
 pub use reacher::{Reacher, ReacherModel, ReacherTask};
+pub use space::{Action, ActionSpace};
 #[cfg(feature = "mujoco")]
 pub use swimmer::{Swimmer, SwimmerModel, SwimmerTask};
 pub use vec_env::{EpisodeEnd, SlotSnapshot, VecEnv, VecStep};
@@ -98,56 +101,38 @@ pub use walker2d::{Walker2d, Walker2dModel, Walker2dTask};
 
 use std::fmt;
 
-/// Static facts about an environment: sizes, action bounds and time limit.
+/// Static facts about an environment: sizes, action space and time limit.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EnvSpec {
     /// Gymnasium id, e.g. `"Pendulum-v1"`.
     pub id: String,
     /// Length of an observation vector.
     pub obs_dim: usize,
-    /// Length of an action vector.
-    pub act_dim: usize,
-    /// Lower action bound per dimension (actions sent to the env are clipped to it).
-    pub action_low: Vec<f64>,
-    /// Upper action bound per dimension.
-    pub action_high: Vec<f64>,
+    /// What the env's actions are.
+    pub action_space: ActionSpace,
     /// Steps after which an episode is truncated (the time limit).
     pub max_episode_steps: usize,
 }
 
 impl EnvSpec {
-    /// Checks that the spec describes an env a learner can drive: `obs_dim` and `act_dim` at
-    /// least 1, a time limit of at least one step, and finite action bounds, `act_dim` of each,
-    /// with `low <= high`.
+    /// Values a policy emits per action ([`ActionSpace::act_dim`]).
+    pub fn act_dim(&self) -> usize {
+        self.action_space.act_dim()
+    }
+
+    /// Checks that the spec describes an env a learner can drive: `obs_dim` at least 1, a
+    /// time limit of at least one step, and a well-formed action space (a Box of finite
+    /// bounds with `low <= high`, discrete components of at least one action).
     pub fn validate(&self) -> Result<(), EnvError> {
         let bad = |detail: String| Err(EnvError::BadSpec { env_id: self.id.clone(), detail });
         if self.obs_dim == 0 {
             return bad("obs_dim is 0".into());
         }
-        if self.act_dim == 0 {
-            return bad("act_dim is 0".into());
-        }
         if self.max_episode_steps == 0 {
             return bad("max_episode_steps is 0".into());
         }
-        for (name, bounds) in [("action_low", &self.action_low), ("action_high", &self.action_high)]
-        {
-            if bounds.len() != self.act_dim {
-                return bad(format!(
-                    "{name} has {} values, act_dim is {}",
-                    bounds.len(),
-                    self.act_dim
-                ));
-            }
-            if let Some(i) = bounds.iter().position(|b| !b.is_finite()) {
-                return bad(format!("{name}[{i}] = {} is not finite", bounds[i]));
-            }
-        }
-        let (low, high) = (&self.action_low, &self.action_high);
-        match (0..self.act_dim).find(|&i| low[i] > high[i]) {
-            Some(i) => {
-                bad(format!("action_low[{i}] = {} > action_high[{i}] = {}", low[i], high[i]))
-            }
+        match self.action_space.problem() {
+            Some(problem) => bad(problem),
             None => Ok(()),
         }
     }
@@ -158,9 +143,7 @@ impl EnvSpec {
         let fields = [
             ("id", format!("{:?}", self.id), format!("{:?}", other.id)),
             ("obs_dim", self.obs_dim.to_string(), other.obs_dim.to_string()),
-            ("act_dim", self.act_dim.to_string(), other.act_dim.to_string()),
-            ("action_low", format!("{:?}", self.action_low), format!("{:?}", other.action_low)),
-            ("action_high", format!("{:?}", self.action_high), format!("{:?}", other.action_high)),
+            ("action_space", self.action_space.to_string(), other.action_space.to_string()),
             (
                 "max_episode_steps",
                 self.max_episode_steps.to_string(),
@@ -191,12 +174,14 @@ pub struct Step {
 /// Errors an environment reports instead of simulating garbage.
 #[derive(Debug, Clone, PartialEq)]
 pub enum EnvError {
-    /// A Discrete env's action (one f64 holding the index) is not an integer in `0..n`.
-    NotAnActionIndex { env_id: String, value: f64, n: i64 },
-    /// An action had the wrong length.
-    ActionDim { expected: usize, got: usize },
-    /// An action held NaN or an infinity.
-    NonFiniteAction { index: usize, value: f64 },
+    /// An action does not fit the env's action space (kind, length, range, a non-finite
+    /// value); `detail` names the space and the value.
+    BadAction { env_id: String, detail: String },
+    /// A Box action held NaN or an infinity (a diverged policy, when it is a learner's).
+    NonFiniteAction { env_id: String, index: usize, value: f64 },
+    /// Copy `slot` of a VecEnv returned an action mask that does not fit its space, or one
+    /// that allows nothing.
+    BadMask { env_id: String, slot: usize, detail: String },
     /// A state passed to [`Env::set_state`] had the wrong length or a non-finite value.
     BadState(String),
     /// The environment could not be built (missing model file, bad model...).
@@ -223,15 +208,12 @@ pub enum EnvError {
 impl fmt::Display for EnvError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            EnvError::ActionDim { expected, got } => {
-                write!(f, "action has {got} values, the environment takes {expected}")
+            EnvError::BadAction { env_id, detail } => write!(f, "{env_id}: bad action: {detail}"),
+            EnvError::NonFiniteAction { env_id, index, value } => {
+                write!(f, "{env_id}: bad action: action[{index}] = {value} is not finite")
             }
-            EnvError::NotAnActionIndex { env_id, value, n } => write!(
-                f,
-                "{env_id} takes an action index 0..{n} (an integer, held in one f64), got {value}"
-            ),
-            EnvError::NonFiniteAction { index, value } => {
-                write!(f, "action[{index}] = {value} is not finite")
+            EnvError::BadMask { env_id, slot, detail } => {
+                write!(f, "{env_id}, env copy {slot}: bad action mask: {detail}")
             }
             EnvError::BadState(msg) => write!(f, "bad state: {msg}"),
             EnvError::Setup(msg) => write!(f, "{msg}"),
@@ -265,7 +247,7 @@ impl fmt::Display for EnvError {
 
 impl std::error::Error for EnvError {}
 
-/// A continuous-action episodic environment with Gymnasium's step semantics.
+/// An episodic environment with Gymnasium's step semantics.
 ///
 /// Time limits set `truncated`, never `terminated`. `reset(Some(seed))` reseeds the env's own
 /// random stream; `reset(None)` draws the next initial state from the stream it has.
@@ -276,8 +258,19 @@ pub trait Env: Send {
     /// Starts an episode and returns its first observation.
     fn reset(&mut self, seed: Option<u64>) -> Vec<f64>;
 
-    /// Applies `action` (unclipped: the env clips or clamps as its definition says).
-    fn step(&mut self, action: &[f64]) -> Result<Step, EnvError>;
+    /// Applies `action`, of the kind of the spec's [`ActionSpace`] (a Box action unclipped:
+    /// the env clips or clamps as its definition says). Read it with
+    /// [`EnvSpec::box_action`], [`EnvSpec::discrete_action`] or
+    /// [`EnvSpec::multi_discrete_action`], which refuse an action that does not fit.
+    fn step(&mut self, action: Action<'_>) -> Result<Step, EnvError>;
+
+    /// The actions allowed in the current state (after the last `reset` or `step`), for a
+    /// Discrete or MultiDiscrete space: one entry per action of each component (Σ nvec),
+    /// `true` = allowed. Masked actions get probability 0 in the policy. `None` (the default):
+    /// every action is allowed. An env returns a mask always or never.
+    fn action_mask(&self) -> Option<Vec<bool>> {
+        None
+    }
 
     /// The physical state as a flat vector (Pendulum: `[th, thdot]`; MuJoCo: qpos ++ qvel).
     fn state(&self) -> Vec<f64>;
@@ -311,17 +304,6 @@ pub fn parse_snapshot<T: serde::de::DeserializeOwned>(
     snapshot: &serde_json::Value,
 ) -> Result<T, EnvError> {
     T::deserialize(snapshot).map_err(|e| EnvError::BadSnapshot(format!("{env_id}: {e}")))
-}
-
-/// Checks an action's length and finiteness, the errors every env reports the same way.
-pub fn check_action(spec: &EnvSpec, action: &[f64]) -> Result<(), EnvError> {
-    if action.len() != spec.act_dim {
-        return Err(EnvError::ActionDim { expected: spec.act_dim, got: action.len() });
-    }
-    match action.iter().position(|a| !a.is_finite()) {
-        Some(index) => Err(EnvError::NonFiniteAction { index, value: action[index] }),
-        None => Ok(()),
-    }
 }
 
 /// Builds `n` copies of an env.
@@ -465,11 +447,13 @@ mod tests {
         EnvSpec {
             id: "Test-v0".into(),
             obs_dim: 2,
-            act_dim: 2,
-            action_low: vec![-1.0, 0.0],
-            action_high: vec![1.0, 0.0],
+            action_space: ActionSpace::Box { low: vec![-1.0, 0.0], high: vec![1.0, 0.0] },
             max_episode_steps: 10,
         }
+    }
+
+    fn set_box(s: &mut EnvSpec, low: Vec<f64>, high: Vec<f64>) {
+        s.action_space = ActionSpace::Box { low, high };
     }
 
     /// Each broken spec is refused, with a message naming the env and the problem.
@@ -477,16 +461,20 @@ mod tests {
     fn validate_refuses_each_bad_spec() {
         assert_eq!(spec().validate(), Ok(()), "low == high is a valid (fixed) bound");
         type Corruption = fn(&mut EnvSpec);
-        let cases: [(Corruption, &str); 9] = [
+        let cases: [(Corruption, &str); 7] = [
             (|s| s.obs_dim = 0, "obs_dim is 0"),
-            (|s| s.act_dim = 0, "act_dim is 0"),
             (|s| s.max_episode_steps = 0, "max_episode_steps is 0"),
-            (|s| _ = s.action_low.pop(), "action_low has 1 values, act_dim is 2"),
-            (|s| s.action_high.push(2.0), "action_high has 3 values, act_dim is 2"),
-            (|s| s.action_low[1] = f64::NEG_INFINITY, "action_low[1] = -inf is not finite"),
-            (|s| s.action_high[0] = f64::NAN, "action_high[0] = NaN is not finite"),
-            (|s| s.action_low[0] = 1.5, "action_low[0] = 1.5 > action_high[0] = 1"),
-            (|s| s.act_dim = 3, "action_low has 2 values, act_dim is 3"),
+            (
+                |s| set_box(s, vec![-1.0], vec![1.0, 1.0]),
+                "the Box action space has 1 low and 2 high bounds",
+            ),
+            (
+                |s| set_box(s, vec![-1.0, f64::NEG_INFINITY], vec![1.0; 2]),
+                "action low[1] = -inf is not finite",
+            ),
+            (|s| set_box(s, vec![1.5, 0.0], vec![1.0; 2]), "action low[0] = 1.5 > high[0] = 1"),
+            (|s| s.action_space = ActionSpace::discrete(0), "Discrete(0) has no action"),
+            (|s| set_box(s, vec![], vec![]), "the Box action space has no dimension"),
         ];
         for (corrupt, message) in cases {
             let mut bad = spec();
@@ -502,15 +490,16 @@ mod tests {
         let equal = EnvSpec { id: String::from("Test-v0"), ..spec() };
         assert_eq!(spec().difference(&equal), None);
         type Change = fn(&mut EnvSpec);
-        let cases: [(Change, &str); 7] = [
+        let cases: [(Change, &str); 5] = [
             (|s| s.id = "Other-v0".into(), "id is \"Other-v0\", not \"Test-v0\""),
             (|s| s.obs_dim = 3, "obs_dim is 3, not 2"),
-            (|s| s.act_dim = 1, "act_dim is 1, not 2"),
-            (|s| s.action_low[0] = -2.0, "action_low is [-2.0, 0.0], not [-1.0, 0.0]"),
-            (|s| s.action_high[1] = 0.5, "action_high is [1.0, 0.5], not [1.0, 0.0]"),
+            (
+                |s| s.action_space = ActionSpace::discrete(2),
+                "action_space is Discrete(2), not Box([-1.0, 0.0], [1.0, 0.0], (2,))",
+            ),
             (|s| s.max_episode_steps = 11, "max_episode_steps is 11, not 10"),
             // Two fields differ: the first is named.
-            (|s| (s.obs_dim, s.act_dim) = (5, 5), "obs_dim is 5, not 2"),
+            (|s| (s.obs_dim, s.max_episode_steps) = (5, 5), "obs_dim is 5, not 2"),
         ];
         for (change, message) in cases {
             let mut other = spec();

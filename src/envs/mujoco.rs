@@ -30,7 +30,7 @@ use rand_distr::StandardNormal;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
-use super::{Env, EnvError, EnvSpec, Step, check_action, parse_snapshot};
+use super::{Action, ActionSpace, Env, EnvError, EnvSpec, Step, parse_snapshot};
 
 /// What a MuJoCo task defines on top of [`MujocoEnv`]: Gymnasium's task file, minus what its
 /// `MujocoEnv` base does. Tasks are zero-sized markers; their functions get the simulation.
@@ -553,9 +553,10 @@ impl<T: MujocoTask> MujocoEnv<T> {
             spec: EnvSpec {
                 id: T::ID.into(),
                 obs_dim: T::OBS_DIM,
-                act_dim: T::SIZES.2,
-                action_low: ctrlrange.iter().map(|r| r[0]).collect(),
-                action_high: ctrlrange.iter().map(|r| r[1]).collect(),
+                action_space: ActionSpace::Box {
+                    low: ctrlrange.iter().map(|r| r[0]).collect(),
+                    high: ctrlrange.iter().map(|r| r[1]).collect(),
+                },
                 max_episode_steps: T::MAX_EPISODE_STEPS,
             },
             sim: MujocoSim::new(model.shared(), T::FRAME_SKIP),
@@ -634,8 +635,8 @@ impl<T: MujocoTask> Env for MujocoEnv<T> {
         T::observe(&self.sim)
     }
 
-    fn step(&mut self, action: &[f64]) -> Result<Step, EnvError> {
-        check_action(&self.spec, action)?;
+    fn step(&mut self, action: Action<'_>) -> Result<Step, EnvError> {
+        let action = self.spec.box_action(action)?;
         let Transition { reward, terminated, info } = T::step(&mut self.sim, action);
         self.elapsed += 1;
         self.last_info = Some(info);

@@ -8,7 +8,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::classic_control::{float32, pow2};
-use super::{Env, EnvError, EnvSpec, Step, check_action, parse_snapshot};
+use super::{Action, ActionSpace, Env, EnvError, EnvSpec, Step, parse_snapshot};
 
 const G: f64 = 10.0;
 const M: f64 = 1.0;
@@ -41,9 +41,7 @@ impl Pendulum {
             spec: EnvSpec {
                 id: "Pendulum-v1".into(),
                 obs_dim: 3,
-                act_dim: 1,
-                action_low: vec![-MAX_TORQUE],
-                action_high: vec![MAX_TORQUE],
+                action_space: ActionSpace::Box { low: vec![-MAX_TORQUE], high: vec![MAX_TORQUE] },
                 max_episode_steps: MAX_EPISODE_STEPS,
             },
             th: std::f64::consts::PI,
@@ -89,8 +87,8 @@ impl Env for Pendulum {
         self.obs()
     }
 
-    fn step(&mut self, action: &[f64]) -> Result<Step, EnvError> {
-        check_action(&self.spec, action)?;
+    fn step(&mut self, action: Action<'_>) -> Result<Step, EnvError> {
+        let action = self.spec.box_action(action)?;
         let u = action[0].clamp(-MAX_TORQUE, MAX_TORQUE);
         let (th, thdot) = (self.th, self.thdot);
         // The cost is of the state before the step.
@@ -164,7 +162,7 @@ mod tests {
         env.reset(Some(5));
         let action = |t: usize| [((t as f64) * 0.7).sin() * 2.5];
         for t in 0..150 {
-            env.step(&action(t)).unwrap();
+            env.step(Action::Box(&action(t))).unwrap();
         }
         // Through JSON text, as a checkpoint stores it.
         let text = serde_json::to_string(&env.snapshot().unwrap()).unwrap();
@@ -172,7 +170,10 @@ mod tests {
         copy.restore(&serde_json::from_str(&text).unwrap()).unwrap();
         // 150 steps in: the time limit and the next reset's draws are covered too.
         for t in 150..600 {
-            let (a, b) = (env.step(&action(t)).unwrap(), copy.step(&action(t)).unwrap());
+            let (a, b) = (
+                env.step(Action::Box(&action(t))).unwrap(),
+                copy.step(Action::Box(&action(t))).unwrap(),
+            );
             assert_eq!(a, b, "step {t}");
             if a.truncated {
                 assert_eq!(env.reset(None), copy.reset(None));
@@ -185,11 +186,19 @@ mod tests {
     fn rejects_bad_actions() {
         let mut env = Pendulum::new();
         env.reset(Some(0));
-        assert!(matches!(env.step(&[f64::NAN]), Err(EnvError::NonFiniteAction { index: 0, .. })));
-        assert!(matches!(
-            env.step(&[f64::INFINITY]),
-            Err(EnvError::NonFiniteAction { index: 0, .. })
-        ));
-        assert_eq!(env.step(&[0.0, 1.0]), Err(EnvError::ActionDim { expected: 1, got: 2 }));
+        let message = |action| env.clone().step(action).unwrap_err().to_string();
+        assert_eq!(
+            message(Action::Box(&[f64::NAN])),
+            "Pendulum-v1: bad action: action[0] = NaN is not finite"
+        );
+        assert_eq!(
+            message(Action::Box(&[f64::INFINITY])),
+            "Pendulum-v1: bad action: action[0] = inf is not finite"
+        );
+        assert_eq!(
+            message(Action::Box(&[0.0, 1.0])),
+            "Pendulum-v1: bad action: Box(-2.0, 2.0, (1,)) takes 1 action values, got 2 ([0.0, 1.0])"
+        );
+        assert!(message(Action::Discrete(1)).contains("takes a Box action, got a Discrete one"));
     }
 }

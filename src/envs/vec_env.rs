@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 
 use serde::{Deserialize, Serialize};
 
-use super::{Env, EnvError, EnvSpec};
+use super::{Action, ActionSpace, Env, EnvError, EnvSpec};
 use crate::seeding::derive_seed;
 
 /// A finished episode, as the env reported it (raw rewards, before any normalisation).
@@ -40,6 +40,9 @@ pub struct VecStep {
     pub final_obs: Vec<Option<Vec<f64>>>,
     /// Episodes that ended on this step.
     pub episodes: Vec<EpisodeEnd>,
+    /// `[n, Σ nvec]` the action masks of the next observations, if the env gives masks
+    /// ([`Env::action_mask`]).
+    pub masks: Option<Vec<bool>>,
 }
 
 /// One env copy's snapshot: its running episode statistics and [`Env::snapshot`].
@@ -71,6 +74,7 @@ struct SlotStep {
     truncated: bool,
     final_obs: Option<Vec<f64>>,
     episode: Option<(f64, usize)>,
+    mask: Option<Vec<bool>>,
 }
 
 /// Checks that `obs`, from copy `slot` at episode step `step` (0: the reset), has the spec's
@@ -101,8 +105,21 @@ impl Slot {
         Ok(obs)
     }
 
-    /// Steps with `action` (already clipped), auto-resetting when the episode ends.
-    fn step(&mut self, action: &[f64]) -> Result<SlotStep, EnvError> {
+    /// The checked action mask of the current state, if the env gives one.
+    fn mask(&self) -> Result<Option<Vec<bool>>, EnvError> {
+        let Some(mask) = self.env.action_mask() else { return Ok(None) };
+        let spec = self.env.spec();
+        spec.action_space.check_mask(&mask).map_err(|detail| EnvError::BadMask {
+            env_id: spec.id.clone(),
+            slot: self.index,
+            detail,
+        })?;
+        Ok(Some(mask))
+    }
+
+    /// Steps with `action` (a Box action already clipped), auto-resetting when the episode
+    /// ends.
+    fn step(&mut self, action: Action<'_>) -> Result<SlotStep, EnvError> {
         let step = self.env.step(action)?;
         self.episode_return += step.reward;
         self.episode_length += 1;
@@ -116,6 +133,7 @@ impl Slot {
             (step.obs, None, None)
         };
         Ok(SlotStep {
+            mask: self.mask()?,
             obs,
             reward: step.reward,
             terminated: step.terminated,
@@ -126,11 +144,68 @@ impl Slot {
     }
 }
 
+/// An action as a [`Cell`] holds it between batches.
+enum OwnedAction {
+    Box(Vec<f64>),
+    Discrete(i64),
+    MultiDiscrete(Vec<i64>),
+}
+
+impl OwnedAction {
+    fn new(space: &ActionSpace) -> Self {
+        match space {
+            ActionSpace::Box { low, .. } => OwnedAction::Box(Vec::with_capacity(low.len())),
+            ActionSpace::Discrete { .. } => OwnedAction::Discrete(0),
+            ActionSpace::MultiDiscrete { nvec, .. } => {
+                OwnedAction::MultiDiscrete(Vec::with_capacity(nvec.len()))
+            }
+        }
+    }
+
+    fn as_action(&self) -> Action<'_> {
+        match self {
+            OwnedAction::Box(values) => Action::Box(values),
+            OwnedAction::Discrete(a) => Action::Discrete(*a),
+            OwnedAction::MultiDiscrete(values) => Action::MultiDiscrete(values),
+        }
+    }
+
+    /// Sets the env action of one row of policy actions: a Box's values clipped to its
+    /// bounds (NaN passes through, so that the env rejects it by name), a discrete
+    /// component's index `k` (a whole number in `0..n`) as the action `start + k`.
+    fn set(&mut self, space: &ActionSpace, row: &[f64]) -> Result<(), String> {
+        let index = |k: f64, n: usize| {
+            (k.fract() == 0.0 && (0.0..n as f64).contains(&k)).then_some(k as i64).ok_or_else(
+                || format!("the policy's action index {k} is not one of 0..{n} ({space})"),
+            )
+        };
+        match (self, space) {
+            (OwnedAction::Box(out), ActionSpace::Box { low, high }) => {
+                out.clear();
+                let clip =
+                    |(d, &a): (usize, &f64)| if a.is_nan() { a } else { a.clamp(low[d], high[d]) };
+                out.extend(row.iter().enumerate().map(clip));
+            }
+            (OwnedAction::Discrete(out), ActionSpace::Discrete { n, start }) => {
+                *out = start + index(row[0], *n)?;
+            }
+            (OwnedAction::MultiDiscrete(out), ActionSpace::MultiDiscrete { nvec, start }) => {
+                out.clear();
+                for ((&k, &n), &s) in row.iter().zip(nvec).zip(start) {
+                    out.push(s + index(k, n)?);
+                }
+            }
+            _ => unreachable!("a cell's action is of its env's space"),
+        }
+        Ok(())
+    }
+}
+
 /// A copy with its input and output for the batch in flight, locked by the thread stepping it.
 struct Cell {
     slot: Slot,
-    /// The clipped action of the batch.
-    action: Vec<f64>,
+    /// The env action of the batch.
+    action: OwnedAction,
     /// What stepping with `action` produced; taken when the batch is assembled.
     result: Option<Result<SlotStep, StepFailure>>,
 }
@@ -153,7 +228,7 @@ fn lock<T>(mutex: &Mutex<T>) -> MutexGuard<'_, T> {
 fn step_cell(cell: &Mutex<Cell>) {
     let cell = &mut *lock(cell);
     let Cell { slot, action, result } = cell;
-    let outcome = catch_unwind(AssertUnwindSafe(|| slot.step(action)));
+    let outcome = catch_unwind(AssertUnwindSafe(|| slot.step(action.as_action())));
     *result = Some(match outcome {
         Ok(step) => step.map_err(StepFailure::Env),
         Err(payload) => Err(StepFailure::Panic(payload)),
@@ -305,6 +380,8 @@ pub struct VecEnv {
     cells: Arc<[Mutex<Cell>]>,
     spec: EnvSpec,
     pool: Option<WorkerPool>,
+    /// Whether the env gives action masks, once its first masks (or none) were seen.
+    masked: Option<bool>,
 }
 
 impl VecEnv {
@@ -330,14 +407,14 @@ impl VecEnv {
             .map(|(index, env)| {
                 Mutex::new(Cell {
                     slot: Slot { env, index, episode_return: 0.0, episode_length: 0 },
-                    action: Vec::with_capacity(spec.act_dim),
+                    action: OwnedAction::new(&spec.action_space),
                     result: None,
                 })
             })
             .collect();
         let threads = threads.clamp(1, cells.len());
         let pool = (threads > 1).then(|| WorkerPool::spawn(Arc::clone(&cells), threads - 1));
-        Ok(VecEnv { cells, spec, pool })
+        Ok(VecEnv { cells, spec, pool, masked: None })
     }
 
     /// Number of env copies.
@@ -363,6 +440,29 @@ impl VecEnv {
             obs.extend(lock(cell).slot.reset(Some(derive_seed(seed, i as u64)))?);
         }
         Ok(obs)
+    }
+
+    /// `[n, Σ nvec]` action masks of the copies' current states, if the env gives masks
+    /// ([`Env::action_mask`]). Errors on a mask that does not fit the space or allows
+    /// nothing, and if some copies give masks and others none.
+    pub fn masks(&mut self) -> Result<Option<Vec<bool>>, EnvError> {
+        let masks =
+            self.cells.iter().map(|cell| lock(cell).slot.mask()).collect::<Result<_, _>>()?;
+        self.join_masks(masks)
+    }
+
+    /// The copies' masks as one batch, checking that all copies, always, give masks or none.
+    fn join_masks(&mut self, masks: Vec<Option<Vec<bool>>>) -> Result<Option<Vec<bool>>, EnvError> {
+        let masked = *self.masked.get_or_insert(masks[0].is_some());
+        if let Some(slot) = masks.iter().position(|m| m.is_some() != masked) {
+            let (gives, but) =
+                if masked { ("no", "gave masks before") } else { ("a", "gave none before") };
+            let detail = format!(
+                "the env returned {gives} mask, but {but} (an env gives masks always or never)"
+            );
+            return Err(EnvError::BadMask { env_id: self.spec.id.clone(), slot, detail });
+        }
+        Ok(masked.then(|| masks.into_iter().flatten().flatten().collect()))
     }
 
     /// Snapshots every copy (see [`Env::snapshot`]), in copy order.
@@ -398,26 +498,31 @@ impl VecEnv {
         Ok(())
     }
 
-    /// Steps every copy with its row of `actions` (`[n, act_dim]`), first clipped to the
-    /// action bounds: learners keep the unclipped sample, the env sees the clipped one.
-    /// Errors on what an env reports, and on an observation (of the step, or of the reset
-    /// that follows an episode's end) that does not fit the spec.
+    /// Steps every copy with its row of policy `actions` (`[n, act_dim]`). A Box row is
+    /// clipped to the bounds first (learners keep the unclipped sample, the env sees the
+    /// clipped one); a discrete row holds each component's index `k` in `0..n` (a whole
+    /// number), which the env gets as the action `start + k`.
+    /// Errors on a row that is no action of the space, on what an env reports, and on an
+    /// observation or mask (of the step, or of the reset that follows an episode's end) that
+    /// does not fit the spec.
     pub fn step(&mut self, actions: &[f64]) -> Result<VecStep, EnvError> {
-        let act_dim = self.spec.act_dim;
+        let act_dim = self.spec.act_dim();
         if actions.len() != self.len() * act_dim {
-            return Err(EnvError::ActionDim { expected: self.len() * act_dim, got: actions.len() });
+            let detail = format!(
+                "{} action values for {} env copies of {act_dim} ({})",
+                actions.len(),
+                self.len(),
+                self.spec.action_space
+            );
+            return Err(EnvError::BadAction { env_id: self.spec.id.clone(), detail });
         }
-        for (cell, row) in self.cells.iter().zip(actions.chunks(act_dim)) {
-            let action = &mut lock(cell).action;
-            action.clear();
-            action.extend(row.iter().enumerate().map(|(d, &a)| {
-                // NaN passes through so that the env rejects it by name.
-                if a.is_nan() {
-                    a
-                } else {
-                    a.clamp(self.spec.action_low[d], self.spec.action_high[d])
+        for (i, (cell, row)) in self.cells.iter().zip(actions.chunks(act_dim)).enumerate() {
+            lock(cell).action.set(&self.spec.action_space, row).map_err(|detail| {
+                EnvError::BadAction {
+                    env_id: self.spec.id.clone(),
+                    detail: format!("env copy {i}: {detail}"),
                 }
-            }));
+            })?;
         }
 
         match &self.pool {
@@ -439,9 +544,12 @@ impl VecEnv {
             truncated: Vec::with_capacity(n),
             final_obs: Vec::with_capacity(n),
             episodes: Vec::new(),
+            masks: None,
         };
+        let mut masks = Vec::with_capacity(n);
         for (env_index, result) in results.enumerate() {
             let s = result?;
+            masks.push(s.mask);
             out.obs.extend(s.obs);
             out.rewards.push(s.reward);
             out.terminated.push(s.terminated);
@@ -451,6 +559,7 @@ impl VecEnv {
                 out.episodes.push(EpisodeEnd { env_index, episode_return, length });
             }
         }
+        out.masks = self.join_masks(masks)?;
         Ok(out)
     }
 }
@@ -487,9 +596,7 @@ mod tests {
             let spec = EnvSpec {
                 id: "Faulty-v0".into(),
                 obs_dim: 2,
-                act_dim: 1,
-                action_low: vec![-1.0],
-                action_high: vec![1.0],
+                action_space: ActionSpace::Box { low: vec![-1.0], high: vec![1.0] },
                 max_episode_steps: 4,
             };
             Faulty { spec, fault, episode: 0, t: 0 }
@@ -525,7 +632,7 @@ mod tests {
             self.t = 0;
             self.obs()
         }
-        fn step(&mut self, _action: &[f64]) -> Result<Step, EnvError> {
+        fn step(&mut self, _action: Action<'_>) -> Result<Step, EnvError> {
             self.t += 1;
             let truncated = self.t == self.spec.max_episode_steps;
             Ok(Step { obs: self.obs(), reward: 0.0, terminated: false, truncated })
@@ -606,12 +713,9 @@ mod tests {
         assert_eq!(VecEnv::new(Vec::new(), 1).err(), Some(EnvError::NoEnvs));
 
         let mut bad = Faulty::new(None);
-        bad.spec.action_low = vec![2.0];
+        bad.spec.action_space = ActionSpace::Box { low: vec![2.0], high: vec![1.0] };
         let err = VecEnv::new(vec![Box::new(bad)], 1).err().unwrap();
-        assert_eq!(
-            err.to_string(),
-            "Faulty-v0: bad env spec: action_low[0] = 2 > action_high[0] = 1"
-        );
+        assert_eq!(err.to_string(), "Faulty-v0: bad env spec: action low[0] = 2 > high[0] = 1");
 
         let mut longer = Faulty::new(None);
         longer.spec.max_episode_steps = 5;
@@ -631,6 +735,128 @@ mod tests {
                 copy: 1,
                 detail: r#"id is "Pendulum-v1", not "Faulty-v0""#.into()
             }
+        );
+    }
+
+    /// A `Discrete(3, start = -1)` env that records the action it got and allows, at episode
+    /// step t, the actions its `mask` function gives; 5-step episodes.
+    struct Masked {
+        spec: EnvSpec,
+        mask: fn(usize) -> Option<Vec<bool>>,
+        t: usize,
+        got: Option<i64>,
+    }
+
+    impl Masked {
+        fn boxed(mask: fn(usize) -> Option<Vec<bool>>) -> Box<dyn Env> {
+            let spec = EnvSpec {
+                id: "Masked-v0".into(),
+                obs_dim: 1,
+                action_space: ActionSpace::Discrete { n: 3, start: -1 },
+                max_episode_steps: 5,
+            };
+            Box::new(Masked { spec, mask, t: 0, got: None })
+        }
+    }
+
+    impl Env for Masked {
+        fn spec(&self) -> &EnvSpec {
+            &self.spec
+        }
+        fn reset(&mut self, _seed: Option<u64>) -> Vec<f64> {
+            self.t = 0;
+            vec![0.0]
+        }
+        fn step(&mut self, action: Action<'_>) -> Result<Step, EnvError> {
+            self.got = Some(self.spec.discrete_action(action)?);
+            self.t += 1;
+            let obs = vec![self.got.unwrap() as f64];
+            Ok(Step { obs, reward: 0.0, terminated: false, truncated: self.t == 5 })
+        }
+        fn action_mask(&self) -> Option<Vec<bool>> {
+            (self.mask)(self.t)
+        }
+        fn state(&self) -> Vec<f64> {
+            vec![]
+        }
+        fn set_state(&mut self, _state: &[f64]) -> Result<Vec<f64>, EnvError> {
+            Ok(vec![0.0])
+        }
+    }
+
+    /// Allows action t mod 3 (as an index) at episode step t.
+    fn rotating(t: usize) -> Option<Vec<bool>> {
+        Some((0..3).map(|k| k == t % 3).collect())
+    }
+
+    #[test]
+    fn discrete_rows_are_indices_the_env_gets_as_start_plus_index() {
+        let mut venv =
+            VecEnv::new(vec![Masked::boxed(|_| None), Masked::boxed(|_| None)], 1).unwrap();
+        venv.reset(0).unwrap();
+        assert_eq!(venv.masks(), Ok(None));
+        let step = venv.step(&[0.0, 2.0]).unwrap();
+        assert_eq!(step.obs, [-1.0, 1.0], "index 0 is action -1, index 2 is action 1");
+        assert_eq!(step.masks, None);
+        for (bad, what) in [(1.5, "1.5"), (3.0, "3"), (-1.0, "-1")] {
+            let err = venv.step(&[0.0, bad]).unwrap_err();
+            assert_eq!(
+                err.to_string(),
+                format!(
+                    "Masked-v0: bad action: env copy 1: the policy's action index {what} is not \
+                     one of 0..3 (Discrete(3, start=-1))"
+                )
+            );
+        }
+        let err = venv.step(&[0.0]).unwrap_err();
+        assert!(err.to_string().contains("1 action values for 2 env copies of 1"), "{err}");
+    }
+
+    #[test]
+    fn masks_come_with_every_observation_auto_resets_included() {
+        for threads in [1, 2] {
+            let envs = vec![Masked::boxed(rotating), Masked::boxed(rotating)];
+            let mut venv = VecEnv::new(envs, threads).unwrap();
+            venv.reset(0).unwrap();
+            assert_eq!(venv.masks().unwrap().unwrap(), [true, false, false, true, false, false]);
+            for t in 1..=5 {
+                let step = venv.step(&[0.0, 0.0]).unwrap();
+                // After the fifth step, the auto-reset's state (t = 0) gives the mask.
+                let allowed = if t == 5 { 0 } else { t % 3 };
+                let row: Vec<bool> = (0..3).map(|k| k == allowed).collect();
+                assert_eq!(step.masks.unwrap(), [row.clone(), row].concat(), "step {t}");
+            }
+        }
+    }
+
+    #[test]
+    fn masks_that_allow_nothing_or_come_and_go_are_errors_naming_the_copy() {
+        let nothing_at_2 = |t: usize| Some(vec![t != 2; 3]);
+        let mut venv =
+            VecEnv::new(vec![Masked::boxed(rotating), Masked::boxed(nothing_at_2)], 1).unwrap();
+        venv.reset(0).unwrap();
+        venv.step(&[0.0, 0.0]).unwrap();
+        let err = venv.step(&[0.0, 0.0]).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "Masked-v0, env copy 1: bad action mask: the action mask allows no action"
+        );
+
+        let some_none = |t: usize| (t < 1).then(|| vec![true; 3]);
+        let mut venv = VecEnv::new(vec![Masked::boxed(some_none)], 1).unwrap();
+        venv.reset(0).unwrap();
+        assert!(venv.masks().unwrap().is_some());
+        let err = venv.step(&[0.0]).unwrap_err();
+        assert!(err.to_string().contains("returned no mask, but gave masks before"), "{err}");
+
+        let short = |_| Some(vec![true; 2]);
+        let mut venv = VecEnv::new(vec![Masked::boxed(short)], 1).unwrap();
+        venv.reset(0).unwrap();
+        let err = venv.masks().unwrap_err();
+        assert!(
+            err.to_string()
+                .contains("the action mask has 2 entries, Discrete(3, start=-1) needs 3"),
+            "{err}"
         );
     }
 

@@ -1,25 +1,43 @@
-//! The actor (Gaussian policy) and the critic (state value), as separate networks.
+//! The actor (the policy: a Gaussian over Box actions, categoricals over discrete ones) and
+//! the critic (state value), as separate networks.
 
 use burn::module::{Module, Param};
-use burn::tensor::{Device, Tensor, TensorData};
+use burn::tensor::{Bool, Device, Tensor, TensorData};
 use rand::Rng;
 
 use super::NetConfig;
+use super::categorical::CategoricalError;
 use super::gaussian::DiagGaussian;
 use super::mlp::{Mlp, MlpConfig};
+use super::multi_categorical::MultiCategorical;
 use super::tanh::tanh;
-use crate::envs::EnvSpec;
+use crate::envs::{ActionSpace, EnvSpec};
 
-/// π(a|s) = N(μ_θ(s), diag(exp(log_std))²): an MLP for the mean and a learned,
-/// state-independent log-std vector. With `squash`, μ = c + h·tanh(MLP(s)) for the action box
-/// [c − h, c + h], so that the mean cannot drift far outside the bounds, where clipped actions
-/// carry no gradient signal.
+/// π(a|s), with the head its action space asks for:
+/// - Box: N(μ_θ(s), diag(exp(log_std))²), an MLP for the mean and a learned, state-independent
+///   log-std vector. With `squash`, μ = c + h·tanh(MLP(s)) for the action box [c − h, c + h],
+///   so that the mean cannot drift far outside the bounds, where clipped actions carry no
+///   gradient signal.
+/// - Discrete(n) and MultiDiscrete(nvec): the MLP's outputs are the logits of one categorical
+///   per component (Σ nvec of them), with no log-std.
 #[derive(Module, Debug)]
 pub struct Actor {
+    /// The policy network: the Gaussian's mean, or the categoricals' logits. (Named `mean`
+    /// since checkpoints name its parameters so.)
     mean: Mlp,
-    log_std: Param<Tensor<1>>,
+    /// The Gaussian's log-std; `None` for a discrete space.
+    log_std: Option<Param<Tensor<1>>>,
     #[module(skip)]
-    squash: Option<MeanSquash>,
+    head: Head,
+}
+
+/// What the actor's outputs parameterise.
+#[derive(Debug, Clone)]
+enum Head {
+    /// A diagonal Gaussian, its mean squashed into the action box or not.
+    Gaussian(Option<MeanSquash>),
+    /// Independent categoricals with these numbers of actions.
+    Categorical(Vec<usize>),
 }
 
 /// Centre and half-width of the action box, per dimension.
@@ -29,32 +47,90 @@ struct MeanSquash {
     half_width: Vec<f32>,
 }
 
-impl Actor {
-    /// The policy mean μ(s).
+/// A batch of π(·|s), of the kind the action space asks for.
+#[derive(Debug, Clone)]
+pub enum ActionDistribution {
+    /// For a Box space.
+    Gaussian(DiagGaussian),
+    /// For a Discrete (one component) or MultiDiscrete space.
+    Categorical(MultiCategorical),
+}
+
+impl ActionDistribution {
+    /// log π(a|s).
     ///
     /// # Shapes
-    /// - `obs`: `[batch, obs_dim]` → `[batch, act_dim]`
+    /// - `actions`: `[batch, act_dim]` (discrete: each component's index, a whole number) →
+    ///   `[batch]`
+    pub fn log_prob(&self, actions: Tensor<2>) -> Tensor<1> {
+        match self {
+            ActionDistribution::Gaussian(dist) => dist.log_prob(actions),
+            ActionDistribution::Categorical(dist) => dist.log_prob(actions.int()),
+        }
+    }
+
+    /// The entropy term of the losses, `[1]`: the Gaussian's, which is the same for every
+    /// state, or the batch mean of the categoricals'.
+    pub fn mean_entropy(&self) -> Tensor<1> {
+        match self {
+            ActionDistribution::Gaussian(dist) => dist.entropy(),
+            ActionDistribution::Categorical(dist) => dist.entropy().mean(),
+        }
+    }
+}
+
+impl Actor {
+    /// The policy network's outputs: the Gaussian mean μ(s) (squashed, if so configured) or
+    /// the logits.
+    ///
+    /// # Shapes
+    /// - `obs`: `[batch, obs_dim]` → `[batch, act_dim]` (Gaussian) or `[batch, Σ nvec]`
     pub fn mean(&self, obs: Tensor<2>) -> Tensor<2> {
         let x = self.mean.forward(obs);
-        match &self.squash {
-            None => x,
-            Some(box_) => {
+        match &self.head {
+            Head::Gaussian(Some(box_)) => {
                 let device = x.device();
                 let row = |v: &[f32]| {
                     Tensor::<2>::from_data(TensorData::new(v.to_vec(), [1, v.len()]), &device)
                 };
                 tanh(x) * row(&box_.half_width) + row(&box_.centre)
             }
+            Head::Gaussian(None) | Head::Categorical(_) => x,
         }
     }
 
+    /// π(·|s) of a batch, under an action mask for a discrete space.
+    ///
     /// # Shapes
-    /// - `obs`: `[batch, obs_dim]` → a Gaussian over `[batch, act_dim]`
-    pub fn forward(&self, obs: Tensor<2>) -> DiagGaussian {
-        DiagGaussian { mean: self.mean(obs), log_std: self.log_std.val() }
+    /// - `obs`: `[batch, obs_dim]`; `mask`: `[batch, Σ nvec]`, `true` = allowed
+    ///
+    /// # Errors
+    /// A mask row that allows no action of a component, a mask of the wrong shape, or a mask
+    /// for a Gaussian policy.
+    pub fn forward(
+        &self,
+        obs: Tensor<2>,
+        mask: Option<Tensor<2, Bool>>,
+    ) -> Result<ActionDistribution, CategoricalError> {
+        let out = self.mean(obs);
+        match (&self.head, &self.log_std) {
+            (Head::Gaussian(_), Some(log_std)) => match mask {
+                None => Ok(ActionDistribution::Gaussian(DiagGaussian {
+                    mean: out,
+                    log_std: log_std.val(),
+                })),
+                Some(_) => {
+                    Err(CategoricalError::Shape("a Gaussian policy takes no action mask".into()))
+                }
+            },
+            (Head::Categorical(nvec), _) => {
+                Ok(ActionDistribution::Categorical(MultiCategorical::new(out, nvec, mask)?))
+            }
+            (Head::Gaussian(_), None) => unreachable!("a Gaussian actor has a log-std"),
+        }
     }
 
-    /// The network of the mean (before the squash, if any).
+    /// The policy network (before the squash, if any).
     pub fn mean_network(&self) -> &Mlp {
         &self.mean
     }
@@ -62,12 +138,23 @@ impl Actor {
     /// With `squash_mean`, the centre and half-width of the action box per dimension:
     /// μ = centre + half_width · tanh(network output).
     pub fn mean_squash(&self) -> Option<(&[f32], &[f32])> {
-        self.squash.as_ref().map(|s| (s.centre.as_slice(), s.half_width.as_slice()))
+        match &self.head {
+            Head::Gaussian(Some(s)) => Some((s.centre.as_slice(), s.half_width.as_slice())),
+            _ => None,
+        }
     }
 
-    /// The log-std vector, `[act_dim]`.
-    pub fn log_std(&self) -> Tensor<1> {
-        self.log_std.val()
+    /// The Gaussian's log-std vector, `[act_dim]`; `None` for a discrete space.
+    pub fn log_std(&self) -> Option<Tensor<1>> {
+        self.log_std.as_ref().map(Param::val)
+    }
+
+    /// The categorical components' sizes (`[n]` for Discrete(n)); `None` for a Gaussian.
+    pub fn nvec(&self) -> Option<&[usize]> {
+        match &self.head {
+            Head::Categorical(nvec) => Some(nvec),
+            Head::Gaussian(_) => None,
+        }
     }
 }
 
@@ -103,7 +190,7 @@ pub struct ActorCritic {
 impl ActorCritic {
     /// Builds both networks for `spec` on `device` from `config`, drawing weights from `rng`.
     pub fn new(spec: &EnvSpec, config: &NetConfig, device: &Device, rng: &mut impl Rng) -> Self {
-        let (obs_dim, act_dim) = (spec.obs_dim, spec.act_dim);
+        let obs_dim = spec.obs_dim;
         let mlp = |hidden: &[usize], d_output, output_gain| MlpConfig {
             d_input: obs_dim,
             hidden: hidden.to_vec(),
@@ -112,42 +199,48 @@ impl ActorCritic {
             init: config.init,
             output_gain,
         };
+        let (head, d_output) = match &spec.action_space {
+            ActionSpace::Box { low, high } => {
+                let squash = config.squash_mean.then(|| MeanSquash {
+                    centre: low.iter().zip(high).map(|(l, h)| ((l + h) / 2.0) as f32).collect(),
+                    half_width: low.iter().zip(high).map(|(l, h)| ((h - l) / 2.0) as f32).collect(),
+                });
+                (Head::Gaussian(squash), low.len())
+            }
+            discrete => {
+                let nvec = discrete.nvec().expect("a discrete space has components");
+                let width = nvec.iter().sum();
+                (Head::Categorical(nvec), width)
+            }
+        };
         // Output gains 0.01 (policy) and 1.0 (value): near-uniform initial actions and
         // unit-scale values (Andrychowicz et al. 2021, "What matters in on-policy RL").
-        let mean = mlp(&config.actor_hidden, act_dim, 0.01).init(device, rng);
+        let mean = mlp(&config.actor_hidden, d_output, 0.01).init(device, rng);
         let value = mlp(&config.critic_hidden, 1, 1.0).init(device, rng);
-        let log_std = Param::from_data(
-            TensorData::new(vec![config.log_std_init as f32; act_dim], [act_dim]),
-            device,
-        );
-        let squash = config.squash_mean.then(|| MeanSquash {
-            centre: spec
-                .action_low
-                .iter()
-                .zip(&spec.action_high)
-                .map(|(l, h)| ((l + h) / 2.0) as f32)
-                .collect(),
-            half_width: spec
-                .action_low
-                .iter()
-                .zip(&spec.action_high)
-                .map(|(l, h)| ((h - l) / 2.0) as f32)
-                .collect(),
+        let log_std = matches!(head, Head::Gaussian(_)).then(|| {
+            Param::from_data(
+                TensorData::new(vec![config.log_std_init as f32; d_output], [d_output]),
+                device,
+            )
         });
-        ActorCritic { actor: Actor { mean, log_std, squash }, critic: Critic { value } }
+        ActorCritic { actor: Actor { mean, log_std, head }, critic: Critic { value } }
     }
 
-    /// log π(a|s) `[batch]`, entropy `[1]` and V(s) `[batch]` of a batch, with autodiff: what
-    /// both algorithms' losses are made of.
+    /// log π(a|s) `[batch]`, the entropy term `[1]` ([`ActionDistribution::mean_entropy`])
+    /// and V(s) `[batch]` of a batch, with autodiff: what both algorithms' losses are made of.
     ///
     /// # Shapes
-    /// - `obs`: `[batch, obs_dim]`, `actions`: `[batch, act_dim]`
+    /// - `obs`: `[batch, obs_dim]`, `actions`: `[batch, act_dim]`, `mask`: `[batch, Σ nvec]`
+    ///
+    /// # Errors
+    /// As [`Actor::forward`].
     pub fn evaluate(
         &self,
         obs: Tensor<2>,
         actions: Tensor<2>,
-    ) -> (Tensor<1>, Tensor<1>, Tensor<1>) {
-        let dist = self.actor.forward(obs.clone());
-        (dist.log_prob(actions), dist.entropy(), self.critic.forward(obs))
+        mask: Option<Tensor<2, Bool>>,
+    ) -> Result<(Tensor<1>, Tensor<1>, Tensor<1>), CategoricalError> {
+        let dist = self.actor.forward(obs.clone(), mask)?;
+        Ok((dist.log_prob(actions), dist.mean_entropy(), self.critic.forward(obs)))
     }
 }

@@ -1,5 +1,5 @@
-//! The actor-critic's forward pass as plain host code: the inference copy rollouts and
-//! evaluation act with.
+//! The actor-critic's forward pass as plain host code, with its policy head's sampling and
+//! mode: the inference copy rollouts and evaluation act with.
 //!
 //! Why not the burn module without autodiff: a batch-1 forward of both Walker2d networks
 //! (about 11k multiply-adds) is 8–9 µs through burn-flex, most of it per-op overhead, and a
@@ -7,8 +7,13 @@
 //! (docs/benchmarks.md). The numbers agree with the module's forward to f32 rounding
 //! (test below), not bit for bit: the sums run in another order.
 
+use rand::Rng;
+
 use super::actor_critic::ActorCritic;
+use super::categorical::CategoricalError;
+use super::gaussian::DiagGaussian;
 use super::mlp::{Activation, DenseLayer};
+use super::multi_categorical::MultiCategorical;
 use super::tanh::tanh_f32;
 use crate::avx2::with_avx2;
 
@@ -62,15 +67,30 @@ fn dense(layer: &DenseLayer, x: &[f32]) -> Vec<f32> {
     y
 }
 
-/// The actor's mean network, log-std and mean squash, and the critic, as host data.
+/// The actor's network with its head (log-std and mean squash, or the categoricals' sizes),
+/// and the critic, as host data.
 #[derive(Debug, Clone, PartialEq)]
 pub struct HostActorCritic {
     mean: HostMlp,
-    /// `(centre, half_width)` of the action box if the mean is squashed into it.
-    squash: Option<(Vec<f32>, Vec<f32>)>,
-    log_std: Vec<f32>,
+    head: HostHead,
     value: HostMlp,
 }
+
+/// The actor's head on the host.
+#[derive(Debug, Clone, PartialEq)]
+enum HostHead {
+    Gaussian {
+        /// `(centre, half_width)` of the action box if the mean is squashed into it.
+        squash: Option<(Vec<f32>, Vec<f32>)>,
+        log_std: Vec<f32>,
+    },
+    Categorical {
+        nvec: Vec<usize>,
+    },
+}
+
+/// Actions `[n, act_dim]` (discrete: indices as whole numbers) and their log π `[n]`.
+pub type HostActions = (Vec<f32>, Vec<f32>);
 
 impl HostActorCritic {
     /// A copy of `model`'s current parameters.
@@ -78,18 +98,26 @@ impl HostActorCritic {
         let actor = &model.actor;
         let mean_net = actor.mean_network();
         let value_net = model.critic.value_network();
+        let head = match (actor.nvec(), actor.log_std()) {
+            (Some(nvec), _) => HostHead::Categorical { nvec: nvec.to_vec() },
+            (None, Some(log_std)) => HostHead::Gaussian {
+                squash: actor.mean_squash().map(|(c, h)| (c.to_vec(), h.to_vec())),
+                log_std: log_std.into_data().try_into_vec().expect("f32 log-std"),
+            },
+            (None, None) => unreachable!("an actor is Gaussian or categorical"),
+        };
         HostActorCritic {
             mean: HostMlp { layers: mean_net.dense_layers(), activation: mean_net.activation() },
-            squash: actor.mean_squash().map(|(c, h)| (c.to_vec(), h.to_vec())),
-            log_std: actor.log_std().into_data().try_into_vec().expect("f32 log-std"),
+            head,
             value: HostMlp { layers: value_net.dense_layers(), activation: value_net.activation() },
         }
     }
 
-    /// Policy means `[n, act_dim]` of `obs` (`[n, obs_dim]` row-major).
+    /// The policy network's outputs for `obs` (`[n, obs_dim]` row-major): Gaussian means
+    /// `[n, act_dim]` (squashed, if so configured), or logits `[n, Σ nvec]`.
     pub fn means(&self, obs: &[f32]) -> Vec<f32> {
         let mut mean = self.mean.forward(obs);
-        if let Some((centre, half_width)) = &self.squash {
+        if let HostHead::Gaussian { squash: Some((centre, half_width)), .. } = &self.head {
             let act_dim = centre.len();
             for row in mean.chunks_exact_mut(act_dim) {
                 for ((m, &c), &h) in row.iter_mut().zip(centre).zip(half_width) {
@@ -100,14 +128,66 @@ impl HostActorCritic {
         mean
     }
 
+    /// Samples an action for each row of `obs`, under `masks` (`[n, Σ nvec]`, discrete spaces
+    /// only): a = μ + σ·ε, or one draw per categorical component.
+    ///
+    /// # Errors
+    /// A mask row allowing no action of a component, or a mask of the wrong size.
+    pub fn sample(
+        &self,
+        obs: &[f32],
+        masks: Option<&[bool]>,
+        rng: &mut impl Rng,
+    ) -> Result<HostActions, CategoricalError> {
+        let out = self.means(obs);
+        match &self.head {
+            HostHead::Gaussian { log_std, .. } => {
+                no_mask(masks)?;
+                Ok(DiagGaussian::host_sample(&out, log_std, rng))
+            }
+            HostHead::Categorical { nvec } => {
+                let (actions, log_probs) = MultiCategorical::host_sample(&out, nvec, masks, rng)?;
+                Ok((actions.into_iter().map(|a| a as f32).collect(), log_probs))
+            }
+        }
+    }
+
+    /// The mode of π for each row of `obs`, under `masks`: the Gaussian's mean, or each
+    /// component's most likely allowed action.
+    ///
+    /// # Errors
+    /// As [`HostActorCritic::sample`].
+    pub fn mode(
+        &self,
+        obs: &[f32],
+        masks: Option<&[bool]>,
+    ) -> Result<HostActions, CategoricalError> {
+        let out = self.means(obs);
+        match &self.head {
+            HostHead::Gaussian { log_std, .. } => {
+                no_mask(masks)?;
+                let log_probs = DiagGaussian::host_log_prob(&out, &out, log_std);
+                Ok((out, log_probs))
+            }
+            HostHead::Categorical { nvec } => {
+                let actions = MultiCategorical::host_mode(&out, nvec, masks)?;
+                let log_probs = MultiCategorical::host_log_prob(&actions, &out, nvec, masks)?;
+                Ok((actions.into_iter().map(|a| a as f32).collect(), log_probs))
+            }
+        }
+    }
+
     /// V(s) `[n]` of `obs` (`[n, obs_dim]` row-major).
     pub fn values(&self, obs: &[f32]) -> Vec<f32> {
         self.value.forward(obs)
     }
 
-    /// The policy's log-std, `[act_dim]`.
-    pub fn log_std(&self) -> &[f32] {
-        &self.log_std
+    /// The Gaussian policy's log-std, `[act_dim]`; `None` for a categorical one.
+    pub fn log_std(&self) -> Option<&[f32]> {
+        match &self.head {
+            HostHead::Gaussian { log_std, .. } => Some(log_std),
+            HostHead::Categorical { .. } => None,
+        }
     }
 
     /// Which parameter, if any, is not finite (a diverged update).
@@ -121,17 +201,25 @@ impl HostActorCritic {
                 }
             }
         }
-        self.log_std
+        self.log_std()?
             .iter()
             .find(|v| !v.is_finite())
             .map(|v| format!("the policy's log-std holds {v}"))
     }
 }
 
+/// A Gaussian policy takes no action mask.
+fn no_mask(masks: Option<&[bool]>) -> Result<(), CategoricalError> {
+    match masks {
+        None => Ok(()),
+        Some(_) => Err(CategoricalError::Shape("a Gaussian policy takes no action mask".into())),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::envs::EnvSpec;
+    use crate::envs::{ActionSpace, EnvSpec};
     use crate::nn::NetConfig;
     use burn::tensor::{Device, Tensor, TensorData};
     use rand::SeedableRng;
@@ -140,9 +228,7 @@ mod tests {
     fn spec() -> EnvSpec {
         let mut spec = crate::envs::make_many("Pendulum-v1", 1).unwrap()[0].spec().clone();
         spec.obs_dim = 5;
-        spec.act_dim = 2;
-        spec.action_low = vec![-2.0, -0.5];
-        spec.action_high = vec![2.0, 1.5];
+        spec.action_space = ActionSpace::Box { low: vec![-2.0, -0.5], high: vec![2.0, 1.5] };
         spec
     }
 
@@ -174,8 +260,58 @@ mod tests {
             };
             assert!(close(&host.means(&obs), &mean), "{activation:?} squash {squash}");
             assert!(close(&host.values(&obs), &value), "{activation:?} squash {squash}");
-            assert_eq!(host.log_std(), &[-0.3, -0.3]);
+            assert_eq!(host.log_std(), Some(&[-0.3, -0.3][..]));
             assert_eq!(host.first_non_finite(), None);
         }
+    }
+
+    /// A discrete actor's host samples and modes are allowed actions, and their log π is the
+    /// module's, under a mask.
+    #[test]
+    fn host_categorical_head_matches_the_module() {
+        let device = Device::flex();
+        let mut spec = spec();
+        spec.action_space = ActionSpace::multi_discrete(vec![3, 2]);
+        let model = ActorCritic::new(
+            &spec,
+            &NetConfig::default(),
+            &device,
+            &mut ChaCha8Rng::seed_from_u64(1),
+        );
+        let host = HostActorCritic::from_model(&model);
+        let obs: Vec<f32> = (0..20).map(|k| 2.0 * (k as f32 * 0.37).cos()).collect();
+        // Component 0 may not take action 1; component 1 may take both.
+        let masks: Vec<bool> = (0..20).map(|k| k % 5 != 1).collect();
+        let sampled = host.sample(&obs, Some(&masks), &mut ChaCha8Rng::seed_from_u64(2)).unwrap();
+        let mode = host.mode(&obs, Some(&masks)).unwrap();
+        for (actions, log_probs) in [sampled, mode] {
+            assert!(
+                actions.chunks(2).all(|a| a[0] != 1.0 && a[0] < 3.0 && a[1] < 2.0),
+                "{actions:?}"
+            );
+            let x = Tensor::<2>::from_data(TensorData::new(obs.clone(), [4, 5]), &device);
+            let a = Tensor::<2>::from_data(TensorData::new(actions, [4, 2]), &device);
+            let m = Tensor::<2, burn::tensor::Bool>::from_data(
+                TensorData::new(masks.clone(), [4, 5]),
+                &device,
+            );
+            let (module_lp, entropy, _) = model.evaluate(x, a, Some(m)).unwrap();
+            let module_lp: Vec<f32> = module_lp.into_data().try_into_vec().unwrap();
+            assert!(
+                log_probs.iter().zip(&module_lp).all(|(a, b)| (a - b).abs() < 1e-5),
+                "{log_probs:?} {module_lp:?}"
+            );
+            assert_eq!(entropy.dims(), [1]);
+        }
+        assert_eq!(host.log_std(), None);
+        assert!(host.sample(&obs, Some(&masks[..5]), &mut ChaCha8Rng::seed_from_u64(2)).is_err());
+        let gaussian = ActorCritic::new(
+            &super::tests::spec(),
+            &NetConfig::default(),
+            &device,
+            &mut ChaCha8Rng::seed_from_u64(1),
+        );
+        let gaussian = HostActorCritic::from_model(&gaussian);
+        assert!(gaussian.mode(&obs[..10], Some(&[true; 4])).is_err(), "a Gaussian takes no mask");
     }
 }

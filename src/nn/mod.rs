@@ -10,6 +10,9 @@
 //! - [`MultiCategorical`] for MultiDiscrete(nvec), independent categoricals over consecutive
 //!   slices of the logits: log π(a|s) = Σ_i log π_i(a_i|s), H = Σ_i H_i.
 //!
+//! The actor's head follows the env's action space: [`DiagGaussian`] for Box, a
+//! [`MultiCategorical`] (one component for Discrete) otherwise ([`ActionDistribution`]).
+//!
 //! Both categoricals take an optional action mask (`false` = not allowed): masked logits become
 //! [`MASKED_LOGIT`] before the softmax, so masked actions have probability 0, are never the
 //! mode, add 0 to the entropy and have log-probability −∞; a row allowing nothing is
@@ -28,7 +31,7 @@ mod mlp;
 mod multi_categorical;
 mod tanh;
 
-pub use actor_critic::{Actor, ActorCritic, Critic};
+pub use actor_critic::{ActionDistribution, Actor, ActorCritic, Critic};
 pub use categorical::{Categorical, CategoricalError, MASKED_LOGIT};
 pub use gaussian::DiagGaussian;
 pub use host::HostActorCritic;
@@ -45,7 +48,7 @@ use crate::checks::Checks;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct NetConfig {
-    /// Hidden layer widths of the actor's mean network.
+    /// Hidden layer widths of the actor's network (the Gaussian's mean, or the logits).
     pub actor_hidden: Vec<usize>,
     /// Hidden layer widths of the critic.
     pub critic_hidden: Vec<usize>,
@@ -54,9 +57,11 @@ pub struct NetConfig {
     /// Weight init: "orthogonal" (gains √2 hidden, 0.01 policy head, 1.0 value head; the
     /// OpenAI Baselines / CleanRL practice) or "default" (U(±1/√fan_in), as burn and PyTorch).
     pub init: Init,
-    /// Initial log standard deviation of the Gaussian policy (state-independent, learned).
+    /// Initial log standard deviation of the Gaussian policy (state-independent, learned);
+    /// Box actions only.
     pub log_std_init: f64,
-    /// Bound the policy mean to the action box with a tanh (samples stay unclipped Gaussian).
+    /// Bound the policy mean to the action box with a tanh (samples stay unclipped Gaussian);
+    /// Box actions only.
     pub squash_mean: bool,
 }
 

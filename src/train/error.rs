@@ -119,7 +119,7 @@ pub(super) fn policy_failure(
     last_good: &Option<PathBuf>,
 ) -> TrainError {
     match error {
-        EnvError::NonFiniteAction { index, value } => TrainError::Agent {
+        EnvError::NonFiniteAction { index, value, .. } => TrainError::Agent {
             error: AgentError::NonFinite(format!("the policy's action[{index}] is {value}")),
             env_steps,
             last_good: last_good.clone(),

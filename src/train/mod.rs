@@ -156,8 +156,14 @@ fn check_memory(
 ) -> Result<(), ConfigError> {
     // Each env copy holds at least its observations and the VecEnv's per-copy state.
     let per_copy = (spec.obs_dim as u64 * 8 * 4).saturating_add(1024);
-    let need = Rollout::bytes_needed(n_steps, n_envs, spec.obs_dim, spec.act_dim)
-        .saturating_add(per_copy.saturating_mul(n_envs.saturating_add(eval_envs) as u64));
+    let need = Rollout::bytes_needed(
+        n_steps,
+        n_envs,
+        spec.obs_dim,
+        spec.act_dim(),
+        spec.action_space.mask_len().unwrap_or(0),
+    )
+    .saturating_add(per_copy.saturating_mul(n_envs.saturating_add(eval_envs) as u64));
     let Some(available) = crate::memory::available_bytes() else {
         return Ok(());
     };

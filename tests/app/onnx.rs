@@ -7,7 +7,7 @@ use std::path::Path;
 use std::process::Command;
 
 use cinder::config::Config;
-use cinder::export::export_onnx;
+use cinder::export::{ExportOptions, export_onnx};
 use cinder::policy::Policy;
 use cinder::train::{TrainOptions, train};
 
@@ -37,7 +37,8 @@ fn check(name: &str, overrides: &[&str]) {
 
     let mut policy = Policy::load(&dir.join("last")).unwrap();
     let model = dir.join("policy.onnx");
-    let out = export_onnx(policy.checkpoint(), policy.spec(), &model).unwrap();
+    let out =
+        export_onnx(policy.checkpoint(), policy.spec(), &model, ExportOptions::default()).unwrap();
     assert!(out.normalizes_obs);
     // Observations over and past the range the run saw (the clip at ±10 std included).
     let obs: Vec<Vec<f64>> = (0..64)
@@ -46,7 +47,7 @@ fn check(name: &str, overrides: &[&str]) {
             vec![th.cos(), th.sin(), (i as f64 - 32.0) * 0.5]
         })
         .collect();
-    let actions: Vec<Vec<f64>> = obs.iter().map(|o| policy.act(o, true).unwrap()).collect();
+    let actions: Vec<Vec<f64>> = obs.iter().map(|o| policy.act(o, None, true).unwrap()).collect();
     let cases = dir.join("cases.json");
     let json = serde_json::json!({ "obs": obs, "actions": actions });
     std::fs::write(&cases, json.to_string()).unwrap();

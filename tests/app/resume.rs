@@ -8,7 +8,7 @@ use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 use crate::support::assert_same_checkpoint;
-use cinder::envs::{Env, Pendulum, Walker2d, Walker2dModel};
+use cinder::envs::{Action, Env, Pendulum, Walker2d, Walker2dModel};
 use cinder::logger::tensorboard::read_scalars;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -204,13 +204,13 @@ fn pendulum_and_walker2d_snapshots_continue_bit_for_bit() {
     ];
     for (id, make) in &make {
         let mut env = make();
-        let act_dim = env.spec().act_dim;
+        let act_dim = env.spec().act_dim();
         let mut rng = ChaCha8Rng::seed_from_u64(1);
         let mut actions =
             move || -> Vec<f64> { (0..act_dim).map(|_| rng.random_range(-1.0..1.0)).collect() };
         env.reset(Some(4));
         for _ in 0..150 {
-            let step = env.step(&actions()).unwrap();
+            let step = env.step(Action::Box(&actions())).unwrap();
             if step.terminated || step.truncated {
                 env.reset(None);
             }
@@ -230,7 +230,8 @@ fn pendulum_and_walker2d_snapshots_continue_bit_for_bit() {
         let (mut episodes, mut t) = (0, 0);
         while episodes < 3 || t < 500 {
             let action = actions();
-            let (a, b) = (env.step(&action).unwrap(), copy.step(&action).unwrap());
+            let (a, b) =
+                (env.step(Action::Box(&action)).unwrap(), copy.step(Action::Box(&action)).unwrap());
             assert_eq!(a, b, "{id}: step {t} after the restore");
             assert_eq!(env.info(), copy.info(), "{id}");
             if a.terminated || a.truncated {

@@ -7,7 +7,8 @@
 use std::path::PathBuf;
 
 use cinder::envs::{
-    Acrobot, CartPole, Env, EnvError, MountainCar, MountainCarContinuous, make_many,
+    Acrobot, Action, ActionSpace, CartPole, Env, EnvError, MountainCar, MountainCarContinuous,
+    Step, make_many,
 };
 use serde_json::Value;
 
@@ -43,12 +44,27 @@ fn bits(xs: &[f64]) -> Vec<u64> {
     xs.iter().map(|x| x.to_bits()).collect()
 }
 
-/// The action a trace line holds as the `Env` adapter takes it: an index as one f64, or the
-/// Box action.
-fn action(line: &Value) -> Vec<f64> {
+/// An action of either kind these envs take, owned.
+#[derive(Debug, Clone)]
+enum Owned {
+    Box(Vec<f64>),
+    Discrete(i64),
+}
+
+impl Owned {
+    fn step(&self, env: &mut dyn Env) -> Result<Step, EnvError> {
+        match self {
+            Owned::Box(values) => env.step(Action::Box(values)),
+            Owned::Discrete(a) => env.step(Action::Discrete(*a)),
+        }
+    }
+}
+
+/// The action a trace line holds: an index, or the Box action.
+fn action(line: &Value) -> Owned {
     match &line["action"] {
-        Value::Array(_) => f64s(&line["action"]),
-        index => vec![index.as_i64().unwrap() as f64],
+        Value::Array(_) => Owned::Box(f64s(&line["action"])),
+        index => Owned::Discrete(index.as_i64().unwrap()),
     }
 }
 
@@ -61,7 +77,7 @@ fn replay(name: &str, lines: &[Value], env: &mut dyn Env) {
     assert_eq!(lines.len(), header["n_steps"].as_u64().unwrap() as usize + 1, "{name}: lines");
     for line in &lines[1..] {
         let t = &line["t"];
-        let step = env.step(&action(line)).unwrap();
+        let step = action(line).step(env).unwrap();
         // Observations are float32 values held in f64: comparing the f64 bits compares them.
         assert_eq!(bits(&step.obs), bits(&f64s(&line["obs"])), "{name} t={t}: obs {:?}", step.obs);
         let want = line["reward"].as_f64().unwrap();
@@ -103,18 +119,15 @@ fn replays_every_gymnasium_trace_exactly() {
 fn snapshot_restore_and_set_state_continue_bit_for_bit() {
     for (id, _, _) in ENVS {
         let mut env = make_many(id, 1).unwrap().pop().unwrap();
-        let high = env.spec().action_high[0];
+        let space = env.spec().action_space.clone();
         // Indices cycle for the Discrete envs; the Box one gets forces beyond its bounds too.
-        let action = |t: usize| {
-            if id == "MountainCarContinuous-v0" {
-                [((t as f64) * 0.7).sin() * 1.5]
-            } else {
-                [(t % (high as usize + 1)) as f64]
-            }
+        let action = |t: usize| match space {
+            ActionSpace::Discrete { n, .. } => Owned::Discrete((t % n) as i64),
+            _ => Owned::Box(vec![((t as f64) * 0.7).sin() * 1.5]),
         };
         env.reset(Some(5));
         for t in 0..30 {
-            if env.step(&action(t)).unwrap().terminated {
+            if action(t).step(env.as_mut()).unwrap().terminated {
                 env.reset(None);
             }
         }
@@ -122,7 +135,8 @@ fn snapshot_restore_and_set_state_continue_bit_for_bit() {
         let mut copy = make_many(id, 1).unwrap().pop().unwrap();
         copy.restore(&serde_json::from_str(&text).unwrap()).unwrap();
         for t in 30..1200 {
-            let (a, b) = (env.step(&action(t)).unwrap(), copy.step(&action(t)).unwrap());
+            let (a, b) =
+                (action(t).step(env.as_mut()).unwrap(), action(t).step(copy.as_mut()).unwrap());
             assert_eq!(a, b, "{id} step {t}");
             if a.terminated || a.truncated {
                 assert_eq!(env.reset(None), copy.reset(None), "{id}: the next reset");
@@ -200,56 +214,58 @@ fn wrong_actions_are_env_errors() {
     for (id, n) in [("CartPole-v1", 2), ("Acrobot-v1", 3), ("MountainCar-v0", 3)] {
         let mut env = make_many(id, 1).unwrap().pop().unwrap();
         env.reset(Some(0));
-        assert_eq!(
-            (env.spec().action_low.clone(), env.spec().action_high.clone()),
-            (vec![0.0], vec![n as f64 - 1.0])
-        );
-        for value in [0.5, -1.0, n as f64, 1e300, -0.0001] {
-            let err = env.step(&[value]).unwrap_err();
-            assert_eq!(err, EnvError::NotAnActionIndex { env_id: id.into(), value, n }, "{id}");
+        assert_eq!(env.spec().action_space, ActionSpace::Discrete { n, start: 0 }, "{id}");
+        for value in [-1, n as i64, i64::MAX, i64::MIN] {
+            let err = env.step(Action::Discrete(value)).unwrap_err();
             assert_eq!(
                 err.to_string(),
-                format!(
-                    "{id} takes an action index 0..{n} (an integer, held in one f64), got {value}"
-                )
+                format!("{id}: bad action: Discrete({n}) takes 0..{n}, got {value}")
             );
         }
-        assert!(matches!(env.step(&[f64::NAN]), Err(EnvError::NonFiniteAction { index: 0, .. })));
-        assert!(matches!(env.step(&[f64::INFINITY]), Err(EnvError::NonFiniteAction { .. })));
-        assert_eq!(env.step(&[0.0, 1.0]), Err(EnvError::ActionDim { expected: 1, got: 2 }));
-        assert_eq!(env.step(&[]), Err(EnvError::ActionDim { expected: 1, got: 0 }));
-        // -0.0 is the index 0; refused actions did not step the env.
-        assert!(env.step(&[-0.0]).is_ok());
+        let err = env.step(Action::Box(&[0.0])).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            format!(
+                "{id}: bad action: Discrete({n}) takes a Discrete action, got a Box one ([0.0])"
+            )
+        );
+        assert!(matches!(env.step(Action::MultiDiscrete(&[0])), Err(EnvError::BadAction { .. })));
+        // Refused actions did not step the env.
+        assert!(env.step(Action::Discrete(0)).is_ok());
     }
-    let mut cart = CartPole::new();
-    assert_eq!(
-        cart.step_discrete(2).unwrap_err(),
-        EnvError::NotAnActionIndex { env_id: "CartPole-v1".into(), value: 2.0, n: 2 }
-    );
-    assert!(cart.step_discrete(-1).is_err() && cart.step_discrete(1).is_ok());
-    assert!(MountainCar::new().step_discrete(3).is_err());
     let mut car = MountainCarContinuous::new();
-    assert!(matches!(car.step(&[f64::NAN]), Err(EnvError::NonFiniteAction { index: 0, .. })));
-    assert_eq!(car.step(&[1.0, 0.0]), Err(EnvError::ActionDim { expected: 1, got: 2 }));
-    assert!(car.step(&[7.5]).is_ok(), "a Box action beyond the bounds is clipped, not refused");
+    assert!(matches!(
+        car.step(Action::Box(&[f64::NAN])),
+        Err(EnvError::NonFiniteAction { index: 0, .. })
+    ));
+    assert_eq!(
+        car.step(Action::Box(&[1.0, 0.0])).unwrap_err().to_string(),
+        "MountainCarContinuous-v0: bad action: Box(-1.0, 1.0, (1,)) takes 1 action values, got 2 ([1.0, 0.0])"
+    );
+    assert!(car.step(Action::Discrete(1)).is_err());
+    assert!(
+        car.step(Action::Box(&[7.5])).is_ok(),
+        "a Box action beyond the bounds is clipped, not refused"
+    );
 }
 
 #[test]
-fn typed_steps_match_the_adapter_and_the_time_limits_hold() {
+fn typed_envs_match_the_registry_and_the_time_limits_hold() {
     let mut typed = CartPole::new();
-    let mut adapted = make_many("CartPole-v1", 1).unwrap().pop().unwrap();
+    let mut registered = make_many("CartPole-v1", 1).unwrap().pop().unwrap();
     typed.reset(Some(3));
-    adapted.reset(Some(3));
+    registered.reset(Some(3));
     for t in 0..10 {
-        let a = (t % 2) as i64;
-        assert_eq!(typed.step_discrete(a).unwrap(), adapted.step(&[a as f64]).unwrap());
+        let a = Action::Discrete((t % 2) as i64);
+        assert_eq!(typed.step(a).unwrap(), registered.step(a).unwrap());
     }
+    assert!(MountainCar::new().step(Action::Discrete(3)).is_err());
     // CartPole pays 1 on the terminating step and 0 on steps after it, as Gymnasium does.
     let mut cart = CartPole::new();
     cart.set_state(&[2.39, 1.0, 0.0, 0.0]).unwrap();
-    let first = cart.step_discrete(1).unwrap();
+    let first = cart.step(Action::Discrete(1)).unwrap();
     assert!(first.terminated && first.reward == 1.0);
-    assert_eq!(cart.step_discrete(1).unwrap().reward, 0.0);
+    assert_eq!(cart.step(Action::Discrete(1)).unwrap().reward, 0.0);
     for (id, limit) in [
         ("CartPole-v1", 500),
         ("Acrobot-v1", 500),
@@ -263,7 +279,11 @@ fn typed_steps_match_the_adapter_and_the_time_limits_hold() {
         for t in 1..=limit {
             // Held at the reset state: no episode ends inside the MDP before the limit.
             env.set_state(&state).unwrap();
-            let step = env.step(&[1.0]).unwrap();
+            let one = match env.spec().action_space {
+                ActionSpace::Box { .. } => Owned::Box(vec![1.0]),
+                _ => Owned::Discrete(1),
+            };
+            let step = one.step(env.as_mut()).unwrap();
             assert_eq!(step.truncated, t == limit, "{id} step {t}");
         }
     }

@@ -3,7 +3,7 @@
 //! facts (`tests/fixtures/REFERENCE_SUITE.md`).
 
 use crate::mujoco_suite::{Start, assert_reset_distribution, replay, traces, uniform};
-use cinder::envs::{Env, EnvError, Hopper, HopperModel, Walker2dModel, make_many};
+use cinder::envs::{ActionSpace, Env, EnvError, Hopper, HopperModel, Walker2dModel, make_many};
 
 fn model() -> HopperModel {
     HopperModel::load_default().expect("run scripts/setup_mujoco.sh")
@@ -29,8 +29,8 @@ fn hopper_has_gymnasiums_spec_and_reset() {
     assert_eq!(m.qpos0(), [0.0, 1.25, 0.0, 0.0, 0.0, 0.0]);
     let mut env = Hopper::new(&model);
     let spec = env.spec().clone();
-    assert_eq!((spec.id.as_str(), spec.obs_dim, spec.act_dim), ("Hopper-v4", 11, 3));
-    assert_eq!((spec.action_low, spec.action_high), (vec![-1.0; 3], vec![1.0; 3]));
+    assert_eq!((spec.id.as_str(), spec.obs_dim, spec.act_dim()), ("Hopper-v4", 11, 3));
+    assert_eq!(spec.action_space, ActionSpace::Box { low: vec![-1.0; 3], high: vec![1.0; 3] });
     assert_eq!(spec.max_episode_steps, 1000);
     assert_eq!(Hopper::FRAME_SKIP, 4);
 

@@ -12,8 +12,8 @@ use std::fs::File;
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 
-use cinder::envs::Env;
 use cinder::envs::mujoco::{MujocoEnv, MujocoModel, MujocoTask};
+use cinder::envs::{Action, Env};
 use serde::Deserialize;
 
 #[derive(Deserialize)]
@@ -127,7 +127,7 @@ pub fn replay<T: MujocoTask>(model: &MujocoModel<T>, trace: &Trace, start: Start
     let nq = init.qpos.len();
     for step in &trace.steps {
         let at = format!("{name} ({start:?}) t={}", step.t);
-        let out = env.step(&step.action).unwrap();
+        let out = env.step(Action::Box(&step.action)).unwrap();
         let state = env.state();
         assert_bits(&format!("{at} qpos"), &state[..nq], &step.qpos);
         assert_bits(&format!("{at} qvel"), &state[nq..], &step.qvel);

@@ -8,9 +8,9 @@ use crate::mujoco_suite::{
 };
 use cinder::envs::mujoco::{MujocoEnv, MujocoModel, MujocoTask};
 use cinder::envs::{
-    AntTask, Env, EnvError, HalfCheetahTask, HumanoidStandupTask, HumanoidTask,
-    InvertedDoublePendulumTask, InvertedPendulumTask, ReacherTask, SwimmerTask, Walker2dTask,
-    make_many,
+    Action, ActionSpace, AntTask, Env, EnvError, HalfCheetahTask, HumanoidStandupTask,
+    HumanoidTask, InvertedDoublePendulumTask, InvertedPendulumTask, ReacherTask, SwimmerTask,
+    Walker2dTask, make_many,
 };
 use mujoco_rs::prelude::MjtIntegrator;
 
@@ -62,16 +62,17 @@ fn check_spec<T: MujocoTask>(facts: Facts) {
     assert_eq!(spec.id, T::ID);
     let (nq, nv, nu) = T::SIZES;
     assert_eq!((m.nq() as usize, m.nv() as usize, m.nu() as usize), (nq, nv, nu));
-    assert_eq!((spec.obs_dim, spec.act_dim), (facts.obs_dim, nu), "{}", T::ID);
+    assert_eq!((spec.obs_dim, spec.act_dim()), (facts.obs_dim, nu), "{}", T::ID);
     let bound = facts.action_bound;
-    assert_eq!((&spec.action_low, &spec.action_high), (&vec![-bound; nu], &vec![bound; nu]));
+    let (low, high) = (vec![-bound; nu], vec![bound; nu]);
+    assert_eq!(spec.action_space, ActionSpace::Box { low, high }, "{}", T::ID);
     assert_eq!(spec.max_episode_steps, facts.max_episode_steps, "{}", T::ID);
     assert_eq!(MujocoEnv::<T>::FRAME_SKIP, facts.frame_skip, "{}", T::ID);
     assert_eq!(env.sim().dt(), facts.timestep * facts.frame_skip as f64, "{}", T::ID);
     assert_eq!(facts.reset_noise.len(), nq + nv, "{}", T::ID);
     let mut env = make_many(T::ID, 1).unwrap().pop().unwrap();
     assert_eq!(env.reset(Some(3)).len(), facts.obs_dim, "{}: the reset's obs", T::ID);
-    let step = env.step(&vec![0.0; nu]).unwrap();
+    let step = env.step(Action::Box(&vec![0.0; nu])).unwrap();
     assert_eq!(step.obs.len(), facts.obs_dim, "{}: a step's obs", T::ID);
     let reset_again = env.reset(Some(3));
     assert_eq!(env.reset(Some(3)), reset_again, "{}: same seed, same reset", T::ID);
@@ -271,16 +272,17 @@ fn ant_rejects_bad_actions() {
     let mut env = MujocoEnv::<AntTask>::new(&model());
     env.reset(Some(1));
     let before = env.state();
-    assert_eq!(env.step(&[0.0; 7]), Err(EnvError::ActionDim { expected: 8, got: 7 }));
-    assert_eq!(env.step(&[0.0; 9]), Err(EnvError::ActionDim { expected: 8, got: 9 }));
+    let err = env.step(Action::Box(&[0.0; 7])).unwrap_err().to_string();
+    assert!(err.contains("takes 8 action values, got 7"), "{err}");
+    assert!(matches!(env.step(Action::Box(&[0.0; 9])), Err(EnvError::BadAction { .. })));
     let mut action = [0.1; 8];
     action[5] = f64::NAN;
-    match env.step(&action) {
-        Err(EnvError::NonFiniteAction { index: 5, value }) => assert!(value.is_nan()),
+    match env.step(Action::Box(&action)) {
+        Err(EnvError::NonFiniteAction { index: 5, value, .. }) => assert!(value.is_nan()),
         other => panic!("{other:?}"),
     }
     assert_eq!(env.state(), before, "a rejected action leaves the simulation untouched");
-    assert!(env.step(&[0.1; 8]).is_ok(), "the env goes on after a rejected action");
+    assert!(env.step(Action::Box(&[0.1; 8])).is_ok(), "the env goes on after a rejected action");
 }
 
 #[test]

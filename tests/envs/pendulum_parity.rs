@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use cinder::envs::{Env, Pendulum};
+use cinder::envs::{Action, Env, Pendulum};
 use serde_json::Value;
 
 fn traces() -> Vec<(PathBuf, Vec<Value>)> {
@@ -45,7 +45,7 @@ fn replays_every_gymnasium_trace_exactly() {
         assert_eq!(lines.len(), n_steps + 1, "{name}: line count");
         for line in &lines[1..] {
             let t = line["t"].as_u64().unwrap();
-            let step = env.step(&f64s(&line["action"])).unwrap();
+            let step = env.step(Action::Box(&f64s(&line["action"]))).unwrap();
             // Gymnasium's observation is float32: compare the f32 values bit for bit.
             let want: Vec<u32> = f64s(&line["obs"]).iter().map(|&x| (x as f32).to_bits()).collect();
             let got: Vec<u32> = step.obs.iter().map(|&x| (x as f32).to_bits()).collect();

@@ -3,7 +3,7 @@
 
 use std::sync::{Arc, Mutex};
 
-use cinder::envs::{Env, EnvError, VecEnv, Walker2d, Walker2dModel};
+use cinder::envs::{Action, ActionSpace, Env, EnvError, VecEnv, Walker2d, Walker2dModel};
 use mujoco_rs::prelude::{MjtIntegrator, MjtObjBase};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -33,9 +33,8 @@ fn walker2d_model_has_gymnasiums_physical_facts() {
 
     let env = Walker2d::new(&model);
     let spec = env.spec();
-    assert_eq!((spec.id.as_str(), spec.obs_dim, spec.act_dim), ("Walker2d-v4", 17, 6));
-    assert_eq!(spec.action_low, vec![-1.0; 6]);
-    assert_eq!(spec.action_high, vec![1.0; 6]);
+    assert_eq!((spec.id.as_str(), spec.obs_dim, spec.act_dim()), ("Walker2d-v4", 17, 6));
+    assert_eq!(spec.action_space, ActionSpace::Box { low: vec![-1.0; 6], high: vec![1.0; 6] });
     assert_eq!(spec.max_episode_steps, 1000);
 }
 
@@ -122,16 +121,16 @@ fn walker2d_rejects_non_finite_actions_before_mujoco() {
     for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
         let mut action = [0.1; 6];
         action[3] = bad;
-        match env.step(&action) {
-            Err(EnvError::NonFiniteAction { index: 3, value }) => {
+        match env.step(Action::Box(&action)) {
+            Err(EnvError::NonFiniteAction { index: 3, value, .. }) => {
                 assert_eq!(value.to_bits(), bad.to_bits())
             }
             other => panic!("{bad}: {other:?}"),
         }
     }
-    assert!(matches!(env.step(&[0.0; 5]), Err(EnvError::ActionDim { expected: 6, got: 5 })));
+    assert!(matches!(env.step(Action::Box(&[0.0; 5])), Err(EnvError::BadAction { .. })));
     assert_eq!(env.state(), before, "a rejected action leaves the simulation untouched");
-    assert!(env.step(&[0.1; 6]).is_ok(), "the env goes on after a rejected action");
+    assert!(env.step(Action::Box(&[0.1; 6])).is_ok(), "the env goes on after a rejected action");
 }
 
 #[test]
@@ -174,7 +173,8 @@ fn walker2d_mujoco_warning_truncates_the_episode() {
     let mut state = env.state();
     state[9] = 1e12;
     env.set_state(&state).unwrap();
-    let step = tracing::subscriber::with_default(subscriber, || env.step(&[0.0; 6]).unwrap());
+    let step =
+        tracing::subscriber::with_default(subscriber, || env.step(Action::Box(&[0.0; 6])).unwrap());
     assert!(step.truncated && !step.terminated, "a MuJoCo warning truncates");
     assert!(step.obs.iter().all(|v| v.is_finite()), "{:?}", step.obs);
     assert!((env.state()[1] - 1.25).abs() < 0.01, "MuJoCo reset its data to the default pose");
@@ -183,7 +183,7 @@ fn walker2d_mujoco_warning_truncates_the_episode() {
     assert!(log.contains("bad qvel"), "the env names the warning: {log}");
 
     env.reset(None);
-    let step = env.step(&[0.0; 6]).unwrap();
+    let step = env.step(Action::Box(&[0.0; 6])).unwrap();
     assert!(!step.truncated && !step.terminated, "the warning counters were cleared");
 }
 
@@ -199,7 +199,7 @@ fn walker2d_truncates_at_the_1000th_step() {
             if t == 500 {
                 env.set_state(&start).unwrap();
             }
-            let step = env.step(&[0.0; 6]).unwrap();
+            let step = env.step(Action::Box(&[0.0; 6])).unwrap();
             assert_eq!(step.truncated, t == 1000, "t={t}");
         }
     }

@@ -13,7 +13,7 @@ use std::fs::File;
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 
-use cinder::envs::{Env, Walker2d, Walker2dModel};
+use cinder::envs::{Action, Env, Walker2d, Walker2dModel};
 use serde::Deserialize;
 
 #[derive(Deserialize)]
@@ -132,7 +132,7 @@ fn replay(model: &Walker2dModel, trace: &Trace, start: Start) {
 
     for step in &trace.steps {
         let at = format!("{name} ({start:?}) t={}", step.t);
-        let out = env.step(&step.action).unwrap();
+        let out = env.step(Action::Box(&step.action)).unwrap();
         let state = env.state();
         assert_bits(&format!("{at} qpos"), &state[..9], &step.qpos);
         assert_bits(&format!("{at} qvel"), &state[9..], &step.qvel);

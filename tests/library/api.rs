@@ -4,7 +4,7 @@
 use cinder::agents::{AgentConfig, PPOConfig};
 use cinder::checkpoint::Checkpoint;
 use cinder::config::{Config, ConfigError};
-use cinder::envs::{Env, EnvError, EnvSpec, Step, VecEnv, check_action, parse_snapshot};
+use cinder::envs::{Action, ActionSpace, Env, EnvError, EnvSpec, Step, VecEnv, parse_snapshot};
 use cinder::eval::evaluate;
 use cinder::train::{TrainError, TrainOptions, eval_seed, train, train_with};
 
@@ -21,9 +21,7 @@ impl Line {
         let spec = EnvSpec {
             id: "Line-v0".into(),
             obs_dim: 1,
-            act_dim: 1,
-            action_low: vec![-1.0],
-            action_high: vec![1.0],
+            action_space: ActionSpace::Box { low: vec![-1.0], high: vec![1.0] },
             max_episode_steps: 16,
         };
         Line { spec, x: 0.0, t: 0, next_start: 0 }
@@ -43,8 +41,8 @@ impl Env for Line {
         self.t = 0;
         vec![self.x]
     }
-    fn step(&mut self, action: &[f64]) -> Result<Step, EnvError> {
-        check_action(&self.spec, action)?;
+    fn step(&mut self, action: Action<'_>) -> Result<Step, EnvError> {
+        let action = self.spec.box_action(action)?;
         self.x += 0.2 * action[0].clamp(-1.0, 1.0);
         self.t += 1;
         let truncated = self.t >= self.spec.max_episode_steps;

@@ -51,8 +51,8 @@ impl Agent for Inline {
     fn gamma(&self) -> f64 {
         self.0.gamma()
     }
-    fn act(&mut self, obs: &[f32], deterministic: bool) -> PolicyStep {
-        self.0.act(obs, deterministic)
+    fn act(&mut self, obs: &[f32], masks: Option<&[bool]>, deterministic: bool) -> PolicyStep {
+        self.0.act(obs, masks, deterministic)
     }
     fn values(&mut self, obs: &[f32]) -> Vec<f32> {
         self.0.values(obs)
@@ -271,15 +271,15 @@ fn a_policy_snapshot_keeps_the_actions_of_its_time() {
     let mut agent = config.agent.build(&spec, &config.nn, config.train.seed);
     let obs: Vec<f32> = (0..5 * spec.obs_dim).map(|i| (i as f32 * 0.61).cos()).collect();
     let mut snapshot: Box<dyn PolicySnapshot> = agent.policy_snapshot().unwrap();
-    let before = agent.act(&obs, true).actions;
-    assert_eq!(snapshot.mode(&obs), before);
+    let before = agent.act(&obs, None, true).actions;
+    assert_eq!(snapshot.mode(&obs, None), before);
 
     let mut collector = Collector::new(venv, 3, None, None).unwrap();
     let (rollout, _) = collector.collect(agent.as_mut(), config.agent.n_steps()).unwrap();
     agent.learn(&rollout, 0.0).unwrap();
-    let after = agent.act(&obs, true).actions;
+    let after = agent.act(&obs, None, true).actions;
     assert_ne!(after, before, "the update changed the policy");
     // On another thread, as the training loop uses it.
-    let kept = std::thread::spawn(move || snapshot.mode(&obs)).join().unwrap();
+    let kept = std::thread::spawn(move || snapshot.mode(&obs, None)).join().unwrap();
     assert_eq!(kept, before);
 }

@@ -42,19 +42,19 @@ fn saved_and_loaded_agents_act_and_learn_alike() {
     let mut other = config.agent.build(&spec, &config.nn, 99);
     let obs = [0.1f32, -0.3, 0.5, 0.9, 0.2, -1.0];
     assert_ne!(
-        agent.act(&obs, true).actions,
-        other.act(&obs, true).actions,
+        agent.act(&obs, None, true).actions,
+        other.act(&obs, None, true).actions,
         "differently seeded agents differ"
     );
     other.load(&dir).unwrap();
-    assert_eq!(agent.act(&obs, true), other.act(&obs, true));
-    assert_eq!(agent.act(&obs, false), other.act(&obs, false), "sampling RNG restored");
+    assert_eq!(agent.act(&obs, None, true), other.act(&obs, None, true));
+    assert_eq!(agent.act(&obs, None, false), other.act(&obs, None, false), "sampling RNG restored");
 
     // The same rollout gives the same update only if Adam's moments were restored.
     let (rollout, _) = collect.collect(agent.as_mut(), 32).unwrap();
     let a = agent.learn(&rollout, 0.5).unwrap();
     let b = other.learn(&rollout, 0.5).unwrap();
     assert_eq!(a, b);
-    assert_eq!(agent.act(&obs, true), other.act(&obs, true));
+    assert_eq!(agent.act(&obs, None, true), other.act(&obs, None, true));
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -111,7 +111,7 @@ fn squash_mean_bounds_the_policy_mean_with_tanh() {
     let build = |c: &Config| c.agent.build(&spec, &c.nn, 3);
     let (mut a, mut b) = (build(&plain), build(&squashed));
     let obs: Vec<f32> = (0..30).map(|i| (i as f32 * 0.7).sin() * 50.0).collect();
-    let (raw, bounded) = (a.act(&obs, true).actions, b.act(&obs, true).actions);
+    let (raw, bounded) = (a.act(&obs, None, true).actions, b.act(&obs, None, true).actions);
     // Pendulum's box is [-2, 2]: μ = 2·tanh(raw μ), the same weights (same seed).
     for (r, s) in raw.iter().zip(&bounded) {
         assert!((2.0 * r.tanh() - s).abs() < 1e-5, "{s} vs 2·tanh({r})");

@@ -2,7 +2,7 @@
 //! spec's time limit.
 
 use cinder::config::Config;
-use cinder::envs::{Env, EnvError, EnvSpec, Step, VecEnv, check_action};
+use cinder::envs::{Action, ActionSpace, Env, EnvError, EnvSpec, Step, VecEnv};
 use cinder::eval::evaluate;
 
 /// A 1-D env whose episodes never terminate or truncate on their own.
@@ -19,8 +19,8 @@ impl Env for Endless {
         self.x = 0.0;
         vec![self.x]
     }
-    fn step(&mut self, action: &[f64]) -> Result<Step, EnvError> {
-        check_action(&self.spec, action)?;
+    fn step(&mut self, action: Action<'_>) -> Result<Step, EnvError> {
+        let action = self.spec.box_action(action)?;
         self.x += action[0];
         Ok(Step { obs: vec![self.x], reward: 1.0, terminated: false, truncated: false })
     }
@@ -38,9 +38,7 @@ fn evaluation_stops_at_the_time_limit() {
     let spec = EnvSpec {
         id: "Endless".into(),
         obs_dim: 1,
-        act_dim: 1,
-        action_low: vec![-1.0],
-        action_high: vec![1.0],
+        action_space: ActionSpace::Box { low: vec![-1.0], high: vec![1.0] },
         max_episode_steps: 7,
     };
     let envs = (0..3).map(|_| Box::new(Endless { spec: spec.clone(), x: 0.0 }) as Box<dyn Env>);

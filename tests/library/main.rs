@@ -13,6 +13,7 @@ mod config;
 mod config_keys;
 mod eval;
 mod learning;
+mod masks;
 mod observer;
 mod run_dir;
 mod yardstick;

@@ -2,7 +2,7 @@
 //! Pendulum-v1 from the stored start, score the stored optimum, and that start is the one the
 //! set's evaluation seed resets the episode's env copy to.
 
-use cinder::envs::{Env, Pendulum};
+use cinder::envs::{Action, Env, Pendulum};
 use cinder::seeding::derive_seed;
 use cinder::yardstick::Yardstick;
 
@@ -25,7 +25,7 @@ fn every_stored_action_sequence_scores_its_stored_optimum() {
             assert_eq!(episode.actions.len(), env.spec().max_episode_steps, "{at}");
             let mut total = 0.0;
             for (t, &u) in episode.actions.iter().enumerate() {
-                let step = env.step(&[u]).unwrap();
+                let step = env.step(Action::Box(&[u])).unwrap();
                 total += step.reward;
                 let last = t + 1 == episode.actions.len();
                 assert_eq!((step.terminated, step.truncated), (false, last), "{at}, step {t}");

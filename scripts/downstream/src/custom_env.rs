@@ -8,7 +8,7 @@ use std::process::ExitCode;
 
 use cinder::agents::PPOConfig;
 use cinder::config::{AgentConfig, Config};
-use cinder::envs::{Env, EnvError, EnvSpec, Step, VecEnv, check_action, make_many};
+use cinder::envs::{Action, ActionSpace, Env, EnvError, EnvSpec, Step, VecEnv, make_many};
 use cinder::run_dir::RunDir;
 use cinder::train::{Summary, TrainError, TrainOptions, train_with};
 
@@ -30,9 +30,7 @@ impl Line {
             spec: EnvSpec {
                 id: "Line-v0".into(),
                 obs_dim: 1,
-                act_dim: 1,
-                action_low: vec![-1.0],
-                action_high: vec![1.0],
+                action_space: ActionSpace::Box { low: vec![-1.0], high: vec![1.0] },
                 max_episode_steps: 25,
             },
             x: 0.0,
@@ -66,8 +64,8 @@ impl Env for Line {
         vec![self.x]
     }
 
-    fn step(&mut self, action: &[f64]) -> Result<Step, EnvError> {
-        check_action(&self.spec, action)?;
+    fn step(&mut self, action: Action<'_>) -> Result<Step, EnvError> {
+        let action = self.spec.box_action(action)?;
         self.x += STEP_SIZE * action[0].clamp(-1.0, 1.0);
         self.steps += 1;
         Ok(Step {

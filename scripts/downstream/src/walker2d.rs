@@ -13,7 +13,7 @@ const STEPS: usize = 500;
 fn run() -> Result<(f64, usize), EnvError> {
     let mut venv = VecEnv::new(make_many("Walker2d-v4", COPIES)?, 1)?;
     venv.reset(0)?;
-    let act_dim = venv.spec().act_dim;
+    let act_dim = venv.spec().act_dim();
     let (mut reward_sum, mut episodes) = (0.0, 0);
     for t in 0..STEPS {
         let actions: Vec<f64> =

@@ -12,6 +12,7 @@ use crate::plot::{EVAL_RETURN, learning_curves, performance_profiles};
 use crate::report::{RunGroup, Skipped, common_target, find_runs, group_runs};
 use crate::statistics::{across_envs, compare, normalizations};
 use cinder::config::Config;
+use cinder::export::ExportOptions;
 use cinder::policy::Policy;
 use cinder::stats::{Bootstrap, DEFAULT_PROFILE_REPS, DEFAULT_REPS};
 use cinder::train::{LogLines, Observer, TrainError, TrainOptions, train};
@@ -463,11 +464,26 @@ fn run_export(args: ExportArgs) -> Result<(), String> {
     }
     let policy = Policy::load(&args.checkpoint).map_err(|e| e.to_string())?;
     let ckpt = policy.checkpoint();
-    let out = cinder::export::export_onnx(ckpt, policy.spec(), &args.output)
+    // An env that gives action masks gets a graph that takes them.
+    let mut env = cinder::envs::make_many(&ckpt.meta.env_id, 1).map_err(|e| e.to_string())?;
+    env[0].reset(Some(0));
+    let options = ExportOptions { action_mask: env[0].action_mask().is_some() };
+    let out = cinder::export::export_onnx(ckpt, policy.spec(), &args.output, options)
         .map_err(|e| e.to_string())?;
+    let inputs = match out.action_mask {
+        true => format!(", action_mask bool [batch, {}]", out.logits_dim.unwrap_or(0)),
+        false => String::new(),
+    };
+    let outputs = match out.logits_dim {
+        None => format!("action float32 [batch, {}] (mean, unclipped)", out.act_dim),
+        Some(width) => format!(
+            "logits float32 [batch, {width}], action int64 [batch, {}] (most likely)",
+            out.act_dim
+        ),
+    };
     println!(
-        "{}: {} policy for {} ({} env steps), opset {}: input obs float64 [batch, {}] (raw{}), \
-         output action float32 [batch, {}] (mean, unclipped); {} bytes",
+        "{}: {} policy for {} ({} env steps), opset {}: input obs float64 [batch, {}] (raw{}){inputs}, \
+         output {outputs}; {} bytes",
         args.output.display(),
         ckpt.meta.algo,
         ckpt.meta.env_id,
@@ -475,7 +491,6 @@ fn run_export(args: ExportArgs) -> Result<(), String> {
         cinder::export::OPSET,
         out.obs_dim,
         if out.normalizes_obs { "; normalisation in the graph" } else { "" },
-        out.act_dim,
         out.bytes
     );
     Ok(())

@@ -15,8 +15,8 @@ use std::f64::consts::PI;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::{DiscretePhysics, Physics, discrete_index, float32, pow2, uniform};
-use crate::envs::{EnvError, EnvSpec};
+use super::{Physics, float32, pow2, uniform};
+use crate::envs::{Action, ActionSpace, EnvError, EnvSpec};
 
 /// `dt`: seconds per step, one RK4 step.
 const DT: f64 = 0.2;
@@ -103,7 +103,6 @@ impl Physics for AcrobotPhysics {
     const OBS_DIM: usize = 6;
     const STATE: &'static str = "[theta1, theta2, dtheta1, dtheta2]";
     const STATE_DIM: usize = 4;
-    const ACTION_BOUNDS: (f64, f64) = (0.0, 2.0);
     type Action = i64;
 
     fn reset(rng: &mut ChaCha8Rng) -> Self {
@@ -139,11 +138,11 @@ impl Physics for AcrobotPhysics {
         (if terminated { 0.0 } else { -1.0 }, terminated)
     }
 
-    fn decode(spec: &EnvSpec, action: &[f64]) -> Result<i64, EnvError> {
-        discrete_index::<Self>(spec, action)
+    fn action_space() -> ActionSpace {
+        ActionSpace::discrete(3)
     }
-}
 
-impl DiscretePhysics for AcrobotPhysics {
-    const N: i64 = 3;
+    fn decode(spec: &EnvSpec, action: Action<'_>) -> Result<i64, EnvError> {
+        spec.discrete_action(action)
+    }
 }

@@ -7,8 +7,8 @@
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::{DiscretePhysics, Physics, discrete_index, float32, uniform};
-use crate::envs::{EnvError, EnvSpec};
+use super::{Physics, float32, uniform};
+use crate::envs::{Action, ActionSpace, EnvError, EnvSpec};
 
 /// `self.gravity`.
 const GRAVITY: f64 = 9.8;
@@ -48,7 +48,6 @@ impl Physics for CartPolePhysics {
     const OBS_DIM: usize = 4;
     const STATE: &'static str = "[x, x_dot, theta, theta_dot]";
     const STATE_DIM: usize = 4;
-    const ACTION_BOUNDS: (f64, f64) = (0.0, 1.0);
     type Action = i64;
 
     fn reset(rng: &mut ChaCha8Rng) -> Self {
@@ -95,11 +94,11 @@ impl Physics for CartPolePhysics {
         (reward, terminated)
     }
 
-    fn decode(spec: &EnvSpec, action: &[f64]) -> Result<i64, EnvError> {
-        discrete_index::<Self>(spec, action)
+    fn action_space() -> ActionSpace {
+        ActionSpace::discrete(2)
     }
-}
 
-impl DiscretePhysics for CartPolePhysics {
-    const N: i64 = 2;
+    fn decode(spec: &EnvSpec, action: Action<'_>) -> Result<i64, EnvError> {
+        spec.discrete_action(action)
+    }
 }

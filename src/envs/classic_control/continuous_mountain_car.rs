@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 // The same constants: `step`'s literal `0.0025` is MountainCar-v0's `self.gravity`.
 use super::mountain_car::{GRAVITY, MAX_POSITION, MAX_SPEED, MIN_POSITION, RESET_POSITION};
 use super::{Physics, float32, pow2, uniform};
-use crate::envs::{EnvError, EnvSpec, check_action};
+use crate::envs::{Action, ActionSpace, EnvError, EnvSpec};
 
 /// `self.min_action`.
 const MIN_ACTION: f64 = -1.0;
@@ -120,7 +120,6 @@ impl Physics for MountainCarContinuousPhysics {
     const OBS_DIM: usize = 2;
     const STATE: &'static str = "[position, velocity]";
     const STATE_DIM: usize = 2;
-    const ACTION_BOUNDS: (f64, f64) = (MIN_ACTION, MAX_ACTION);
     type Action = f64;
 
     fn reset(rng: &mut ChaCha8Rng) -> Self {
@@ -150,8 +149,11 @@ impl Physics for MountainCarContinuousPhysics {
         (reward, terminated)
     }
 
-    fn decode(spec: &EnvSpec, action: &[f64]) -> Result<f64, EnvError> {
-        check_action(spec, action)?;
-        Ok(action[0])
+    fn action_space() -> ActionSpace {
+        ActionSpace::Box { low: vec![MIN_ACTION], high: vec![MAX_ACTION] }
+    }
+
+    fn decode(spec: &EnvSpec, action: Action<'_>) -> Result<f64, EnvError> {
+        Ok(spec.box_action(action)?[0])
     }
 }

@@ -4,9 +4,8 @@
 //! them: time limit, reset stream, `set_state`, snapshots and the [`Env`] adapter. Also the
 //! float32 and `pow` helpers these envs share with Pendulum-v1.
 //!
-//! The [`Env`] trait takes `&[f64]`: a Discrete env takes one f64 holding the action index
-//! (`0.0`, `1.0`, ...) and reports anything else as [`EnvError::NotAnActionIndex`]; its typed
-//! entry point is [`ClassicEnv::step_discrete`].
+//! The Discrete envs take [`Action::Discrete`] and MountainCarContinuous-v0 [`Action::Box`];
+//! anything else is an [`EnvError::BadAction`].
 
 mod acrobot;
 mod cartpole;
@@ -23,7 +22,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
-use super::{Env, EnvError, EnvSpec, Step, check_action, parse_snapshot};
+use super::{Action, ActionSpace, Env, EnvError, EnvSpec, Step, parse_snapshot};
 
 /// CartPole-v1 (`cartpole.py`): push the cart left (0) or right (1).
 pub type CartPole = ClassicEnv<CartPolePhysics>;
@@ -46,8 +45,6 @@ pub trait Physics: Clone + Send + Serialize + DeserializeOwned + 'static {
     const STATE: &'static str;
     /// Length of [`Physics::state`].
     const STATE_DIM: usize;
-    /// The [`Env`] adapter's action bounds (Discrete: `[0, n - 1]`).
-    const ACTION_BOUNDS: (f64, f64);
     /// What a step takes: an action index, or a force.
     type Action: Copy;
 
@@ -62,14 +59,10 @@ pub trait Physics: Clone + Send + Serialize + DeserializeOwned + 'static {
     fn obs(&self) -> Vec<f64>;
     /// One step: `(reward, terminated)`.
     fn step(&mut self, action: Self::Action) -> (f64, bool);
-    /// The action an [`Env::step`] slice holds, or the error saying why it holds none.
-    fn decode(spec: &EnvSpec, action: &[f64]) -> Result<Self::Action, EnvError>;
-}
-
-/// A [`Physics`] with Gymnasium's `Discrete(N)` action space (start 0).
-pub trait DiscretePhysics: Physics<Action = i64> {
-    /// Number of actions.
-    const N: i64;
+    /// Gymnasium's `action_space` of the env.
+    fn action_space() -> ActionSpace;
+    /// The typed action of an [`Env::step`] action, or the error saying why it does not fit.
+    fn decode(spec: &EnvSpec, action: Action<'_>) -> Result<Self::Action, EnvError>;
 }
 
 /// A classic-control env: a [`Physics`] with its time limit and own ChaCha8 reset stream
@@ -100,15 +93,12 @@ impl<P: Physics> Default for ClassicEnv<P> {
 impl<P: Physics> ClassicEnv<P> {
     /// The env after `reset(Some(0))`.
     pub fn new() -> Self {
-        let (low, high) = P::ACTION_BOUNDS;
         let mut rng = ChaCha8Rng::seed_from_u64(0);
         ClassicEnv {
             spec: EnvSpec {
                 id: P::ID.into(),
                 obs_dim: P::OBS_DIM,
-                act_dim: 1,
-                action_low: vec![low],
-                action_high: vec![high],
+                action_space: P::action_space(),
                 max_episode_steps: P::MAX_EPISODE_STEPS,
             },
             physics: P::reset(&mut rng),
@@ -135,34 +125,6 @@ impl<P: Physics> ClassicEnv<P> {
     }
 }
 
-impl<P: DiscretePhysics> ClassicEnv<P> {
-    /// One step with action index `action` (`0..N`), as Gymnasium's `env.step(action)`.
-    pub fn step_discrete(&mut self, action: i64) -> Result<Step, EnvError> {
-        if !(0..P::N).contains(&action) {
-            return Err(not_an_index::<P>(action as f64));
-        }
-        Ok(self.advance(action))
-    }
-}
-
-fn not_an_index<P: DiscretePhysics>(value: f64) -> EnvError {
-    EnvError::NotAnActionIndex { env_id: P::ID.into(), value, n: P::N }
-}
-
-/// The action index one f64 holds, for [`DiscretePhysics::decode`]: an integer in `0..N`.
-pub(crate) fn discrete_index<P: DiscretePhysics>(
-    spec: &EnvSpec,
-    action: &[f64],
-) -> Result<i64, EnvError> {
-    check_action(spec, action)?;
-    let value = action[0];
-    if value.fract() == 0.0 && (0.0..P::N as f64).contains(&value) {
-        Ok(value as i64)
-    } else {
-        Err(not_an_index::<P>(value))
-    }
-}
-
 impl<P: Physics> Env for ClassicEnv<P> {
     fn spec(&self) -> &EnvSpec {
         &self.spec
@@ -177,7 +139,7 @@ impl<P: Physics> Env for ClassicEnv<P> {
         self.physics.obs()
     }
 
-    fn step(&mut self, action: &[f64]) -> Result<Step, EnvError> {
+    fn step(&mut self, action: Action<'_>) -> Result<Step, EnvError> {
         let action = P::decode(&self.spec, action)?;
         Ok(self.advance(action))
     }

@@ -7,8 +7,8 @@
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::{DiscretePhysics, Physics, discrete_index, float32, uniform};
-use crate::envs::{EnvError, EnvSpec};
+use super::{Physics, float32, uniform};
+use crate::envs::{Action, ActionSpace, EnvError, EnvSpec};
 
 /// `self.min_position`.
 pub(super) const MIN_POSITION: f64 = -1.2;
@@ -39,7 +39,6 @@ impl Physics for MountainCarPhysics {
     const OBS_DIM: usize = 2;
     const STATE: &'static str = "[position, velocity]";
     const STATE_DIM: usize = 2;
-    const ACTION_BOUNDS: (f64, f64) = (0.0, 2.0);
     type Action = i64;
 
     fn reset(rng: &mut ChaCha8Rng) -> Self {
@@ -72,11 +71,11 @@ impl Physics for MountainCarPhysics {
         (-1.0, position >= GOAL_POSITION && velocity >= 0.0)
     }
 
-    fn decode(spec: &EnvSpec, action: &[f64]) -> Result<i64, EnvError> {
-        discrete_index::<Self>(spec, action)
+    fn action_space() -> ActionSpace {
+        ActionSpace::discrete(3)
     }
-}
 
-impl DiscretePhysics for MountainCarPhysics {
-    const N: i64 = 3;
+    fn decode(spec: &EnvSpec, action: Action<'_>) -> Result<i64, EnvError> {
+        spec.discrete_action(action)
+    }
 }

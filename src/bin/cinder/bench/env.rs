@@ -18,7 +18,7 @@ use rand_chacha::ChaCha8Rng;
 
 use cinder::envs::mujoco::{MujocoEnv, MujocoModel, MujocoTask};
 use cinder::envs::{
-    AntTask, Env, EnvError, HalfCheetahTask, HopperTask, HumanoidStandupTask, HumanoidTask,
+    Action, AntTask, Env, EnvError, HalfCheetahTask, HopperTask, HumanoidStandupTask, HumanoidTask,
     InvertedDoublePendulumTask, InvertedPendulumTask, ReacherTask, SwimmerTask, VecEnv,
     Walker2dTask,
 };
@@ -232,7 +232,7 @@ impl<T: MujocoTask> RawStepper<T> {
     /// Wall time of `steps` × (set ctrl, frame skip × `mj_step`); the shadow env and episode
     /// restarts are not timed.
     fn run(&mut self, steps: usize) -> Result<Duration, EnvError> {
-        let act_dim = self.shadow.spec().act_dim;
+        let act_dim = self.shadow.spec().act_dim();
         let mut elapsed = Duration::ZERO;
         for _ in 0..steps {
             let action = random_action(&mut self.actions, act_dim);
@@ -242,7 +242,7 @@ impl<T: MujocoTask> RawStepper<T> {
                 self.data.step();
             }
             elapsed += start.elapsed();
-            let out = self.shadow.step(&action)?;
+            let out = self.shadow.step(Action::Box(&action))?;
             if out.terminated || out.truncated {
                 self.shadow.reset(None);
                 load_state(&mut self.data, &self.shadow.state());
@@ -277,12 +277,12 @@ impl<T: MujocoTask> EnvStepper<T> {
 
     /// Wall time of `steps` env steps; resets are not timed.
     fn run(&mut self, steps: usize) -> Result<Duration, EnvError> {
-        let act_dim = self.env.spec().act_dim;
+        let act_dim = self.env.spec().act_dim();
         let mut elapsed = Duration::ZERO;
         for _ in 0..steps {
             let action = random_action(&mut self.actions, act_dim);
             let start = Instant::now();
-            let out = self.env.step(&action)?;
+            let out = self.env.step(Action::Box(&action))?;
             elapsed += start.elapsed();
             if out.terminated || out.truncated {
                 self.env.reset(None);
@@ -311,7 +311,7 @@ impl VecStepper {
         let mut venv = VecEnv::new(copies, threads)?;
         venv.reset(seed)?;
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let batch = envs * venv.spec().act_dim;
+        let batch = envs * venv.spec().act_dim();
         let pool = (0..64).map(|_| random_action(&mut rng, batch)).collect();
         let mut stepper = VecStepper { venv, pool, next: 0 };
         stepper.run(WARMUP_STEPS.div_ceil(envs))?;

@@ -36,9 +36,11 @@ fn synthetic_rollout(n: usize, spec: &EnvSpec) -> Rollout {
         n_steps: n,
         n_envs: 1,
         obs_dim: spec.obs_dim,
-        act_dim: spec.act_dim,
+        act_dim: spec.act_dim(),
+        mask_dim: 0,
         obs: (0..n * spec.obs_dim).map(|k| wave(k, 0.37)).collect(),
-        actions: (0..n * spec.act_dim).map(|k| wave(k, 0.11)).collect(),
+        actions: (0..n * spec.act_dim()).map(|k| wave(k, 0.11)).collect(),
+        masks: Vec::new(),
         log_probs: (0..n).map(|k| -5.0 + 0.1 * wave(k, 0.7)).collect(),
         values: (0..n).map(|k| wave(k, 0.05)).collect(),
         rewards: (0..n).map(|k| 1.0 + 0.5 * wave(k, 0.3)).collect(),
@@ -71,7 +73,7 @@ pub fn learner_bench(rounds: usize) -> Result<LearnerBenchReport, EnvError> {
         for _ in 0..rounds {
             let t = Instant::now();
             for _ in 0..reps {
-                std::hint::black_box(agent.act(&obs, false));
+                std::hint::black_box(agent.act(&obs, None, false));
             }
             best = best.min(t.elapsed().as_secs_f64() / reps as f64);
         }

@@ -8,7 +8,7 @@ use std::path::Path;
 use std::sync::{Arc, Mutex, PoisonError};
 
 use cinder::checkpoint::Checkpoint;
-use cinder::envs::{Env, EnvError, EnvSpec, Step, VecEnv, make_many};
+use cinder::envs::{Action, Env, EnvError, EnvSpec, Step, VecEnv, make_many};
 use cinder::eval::EvalResult;
 use cinder::policy::Policy;
 
@@ -53,19 +53,23 @@ impl Env for Recorder {
         obs
     }
 
-    fn step(&mut self, action: &[f64]) -> Result<Step, EnvError> {
+    fn step(&mut self, action: Action<'_>) -> Result<Step, EnvError> {
         let step = self.env.step(action)?;
         let state = self.env.state();
         if let Some(episode) = self.log().last_mut() {
             let (steps, ret) = episode.last().map_or((0, 0.0), |f| (f.step, f.return_so_far));
             episode.push(Frame {
                 state,
-                action: Some(action.to_vec()),
+                action: Some(action.values()),
                 step: steps + 1,
                 return_so_far: ret + step.reward,
             });
         }
         Ok(step)
+    }
+
+    fn action_mask(&self) -> Option<Vec<bool>> {
+        self.env.action_mask()
     }
 
     fn state(&self) -> Vec<f64> {
