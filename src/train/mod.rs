@@ -21,6 +21,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::agents::Agent;
 use crate::buffer::Rollout;
+use crate::checks::Checks;
 use crate::config::{Config, ConfigError};
 use crate::envs::{EnvError, EnvSpec, VecEnv, make_many};
 use crate::seeding::{Stream, stream_seed};
@@ -91,6 +92,7 @@ pub fn train(
     config.check_builtin_env("config")?;
     // One copy first: its spec sizes the buffers, which are checked before the rest is built.
     let spec = make_many(&config.env.id, 1)?.remove(0).spec().clone();
+    check_net_fits(config, &spec, "config")?;
     check_memory(config.agent.n_steps(), config.env.n_envs, config.eval.episodes, &spec)?;
     let venv = build_venv(config, config.env.n_envs)?;
     let eval_venv =
@@ -125,8 +127,22 @@ pub fn train_with(
             venv.spec().id
         ))));
     }
+    check_net_fits(config, venv.spec(), source)?;
     check_memory(agent.n_steps(), venv.len(), eval_venv.len(), venv.spec())?;
     run_checked(config, options, observers, agent, venv, eval_venv)
+}
+
+/// Refuses `[nn]` keys that only a Gaussian policy has, for an env of discrete actions.
+fn check_net_fits(config: &Config, spec: &EnvSpec, source: &str) -> Result<(), ConfigError> {
+    let mut nn = Checks::new(source, "nn");
+    if spec.action_space.is_discrete() {
+        let allowed = format!(
+            "false (a key of Box actions; {}'s actions are {})",
+            spec.id, spec.action_space
+        );
+        nn.check(!config.nn.squash_mean, "squash_mean", config.nn.squash_mean, &allowed);
+    }
+    nn.into_result()
 }
 
 /// Starts or resumes the run, once the config, envs and sizes have been checked.

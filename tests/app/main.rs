@@ -1,5 +1,4 @@
 //! The `cinder` app as a user runs it: the command line, sweeps (local and Slurm), rendering,
-//! The `cinder` app as a user runs it: the command line, sweeps (local and Slurm), rendering,
 //! ONNX export checked in onnxruntime, TensorBoard logs read by TensorBoard, statistics checked
 //! against rliable, stop and resume, the Pendulum yardstick.
 
@@ -7,6 +6,9 @@
 mod support;
 
 mod cli;
+// It shares the stop-and-resume helpers of `resume`.
+#[cfg(feature = "mujoco")]
+mod discrete;
 mod onnx;
 mod render;
 #[cfg(feature = "mujoco")]

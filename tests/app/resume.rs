@@ -61,7 +61,7 @@ every = 1500
 episodes = 2
 "#;
 
-fn cinder(args: &[&str]) -> Output {
+pub(super) fn cinder(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_cinder"))
         .args(args)
         .env("RUST_LOG", "warn")
@@ -69,27 +69,27 @@ fn cinder(args: &[&str]) -> Output {
         .expect("cinder runs")
 }
 
-fn tmp(name: &str) -> PathBuf {
+pub(super) fn tmp(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("cinder-resume-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     dir
 }
 
 /// Writes `toml` as a config file next to where the run directories go.
-fn config_file(name: &str, toml: &str) -> PathBuf {
+pub(super) fn config_file(name: &str, toml: &str) -> PathBuf {
     let path =
         std::env::temp_dir().join(format!("cinder-resume-{}-{name}.toml", std::process::id()));
     std::fs::write(&path, toml).unwrap();
     path
 }
 
-fn check(out: &Output) -> String {
+pub(super) fn check(out: &Output) -> String {
     let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
     assert!(out.status.success(), "{}\n{stdout}", String::from_utf8_lossy(&out.stderr));
     stdout
 }
 
-fn train(config: &Path, dir: &Path, extra: &[&str]) -> Output {
+pub(super) fn train(config: &Path, dir: &Path, extra: &[&str]) -> Output {
     let mut args = vec![
         "train",
         "--config",
@@ -102,7 +102,7 @@ fn train(config: &Path, dir: &Path, extra: &[&str]) -> Output {
     cinder(&args)
 }
 
-fn resume(dir: &Path, extra: &[&str]) -> Output {
+pub(super) fn resume(dir: &Path, extra: &[&str]) -> Output {
     let mut args = vec!["train", "--resume", dir.to_str().unwrap(), "--quiet"];
     args.extend(extra);
     cinder(&args)
@@ -121,7 +121,7 @@ fn train_csv_without_wall_clock(dir: &Path) -> Vec<Vec<String>> {
     rows.iter().map(|r| keep.iter().map(|&i| r[i].to_string()).collect()).collect()
 }
 
-fn eval_steps(dir: &Path) -> Vec<u64> {
+pub(super) fn eval_steps(dir: &Path) -> Vec<u64> {
     read(&dir.join("eval.csv"))
         .lines()
         .skip(1)
@@ -172,7 +172,7 @@ fn best_step(dir: &Path, step: u64) -> u64 {
 
 /// Asserts that run `b` logged exactly what run `a` did (TensorBoard included) and summarised
 /// it alike.
-fn assert_same_run(a: &Path, b: &Path) {
+pub(super) fn assert_same_run(a: &Path, b: &Path) {
     assert_eq!(read(&a.join("eval.csv")), read(&b.join("eval.csv")), "eval.csv");
     assert_eq!(train_csv_without_wall_clock(a), train_csv_without_wall_clock(b), "train.csv");
     assert_eq!(summary(a), summary(b), "summary.json");

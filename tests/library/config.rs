@@ -159,3 +159,20 @@ fn missing_file_is_named() {
     let e = Config::load(std::path::Path::new("/no/such/file.toml"), &[]).unwrap_err().to_string();
     assert!(e.starts_with("/no/such/file.toml: "), "{e}");
 }
+
+/// A Gaussian-only key set for an env of discrete actions is an error naming key, value and why.
+#[test]
+fn gaussian_keys_are_refused_for_discrete_actions() {
+    let mut config = Config::default();
+    config.env.id = "CartPole-v1".into();
+    config.nn.squash_mean = true;
+    let dir = std::env::temp_dir().join(format!("cinder-config-{}-squash", std::process::id()));
+    let e = cinder::train::train(&config, &cinder::train::TrainOptions::new(&dir), &mut [])
+        .unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "config: nn.squash_mean = true is not allowed (allowed: false (a key of Box actions; \
+         CartPole-v1's actions are Discrete(2)))"
+    );
+    assert!(!dir.exists(), "nothing is written");
+}

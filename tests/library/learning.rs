@@ -1,4 +1,5 @@
-//! Learning, measured by returns: PPO and A2C with their shipped Pendulum-v1 configs and a
+//! Learning, measured by returns: PPO and A2C with their shipped Pendulum-v1 configs (and PPO
+//! with its CartPole-v1 one, which must balance the pole for all 500 steps) and a
 //! fixed seed reach a return no unlearned policy reaches (a random policy scores about -1200,
 //! the untrained initial policy about the same) within a stated budget of env steps.
 
@@ -45,4 +46,11 @@ fn ppo_learns_pendulum_to_minus_300_in_100k_steps() {
 fn a2c_learns_pendulum_to_minus_400_in_200k_steps() {
     let (best, first) = best_return("a2c_pendulum.toml", 200_000, -400.0);
     assert!(first.is_some(), "A2C Pendulum-v1 seed 0: best return {best:.1} in 200k steps");
+}
+
+// Measured on 2026-12-21: 500 (the time limit, every episode) first at 30 208 steps.
+#[test]
+fn ppo_balances_cartpole_for_500_steps_in_100k_steps() {
+    let (best, first) = best_return("ppo_cartpole.toml", 100_000, 500.0);
+    assert!(first.is_some(), "PPO CartPole-v1 seed 0: best return {best:.1} in 100k steps");
 }

@@ -1,4 +1,5 @@
-//! What the learner costs on Walker2d-v4's sizes (17 → 6, 64-64 tanh actor and critic):
+//! What the learner costs on a Box and a Discrete env's sizes: Walker2d-v4 (17 → 6, a Gaussian
+//! policy) and CartPole-v1 (4 → Discrete(2), a categorical one), 64-64 tanh actor and critic:
 //! policy inference for a batch of observations, and one PPO minibatch update (forward, loss,
 //! backward, global-norm clipping, Adam) at the PPO paper's minibatch of 64.
 
@@ -10,9 +11,21 @@ use cinder::agents::{Agent, AgentSeeds, PPOAgent, PPOConfig};
 use cinder::envs::{EnvError, EnvSpec, make_many};
 use cinder::nn::NetConfig;
 
-/// What [`learner_bench`] measured (fastest of several rounds, µs).
+/// The envs whose sizes are timed.
+const BENCHED: [&str; 2] = ["Walker2d-v4", "CartPole-v1"];
+
+/// What [`learner_bench`] measured, per env (fastest of several rounds, µs).
 #[derive(Debug, Clone, PartialEq)]
 pub struct LearnerBenchReport {
+    /// One entry per benched env.
+    pub envs: Vec<EnvLearnerBench>,
+}
+
+/// The learner's costs at one env's sizes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EnvLearnerBench {
+    /// The env's id, sizes and action space, as printed.
+    pub env: String,
     /// `(batch, µs)` of one inference (`Agent::act`, sampling included).
     pub inference_us: Vec<(usize, f64)>,
     /// One minibatch-64 update, µs (from a 10-epoch pass over a 2048-step rollout).
@@ -21,11 +34,14 @@ pub struct LearnerBenchReport {
 
 impl fmt::Display for LearnerBenchReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        writeln!(f, "PPO learner, Walker2d-v4 sizes (17 → 6, 64-64 tanh)")?;
-        for (batch, us) in &self.inference_us {
-            writeln!(f, "  inference, batch {batch:5}   {us:10.1} µs")?;
+        for bench in &self.envs {
+            writeln!(f, "PPO learner, {} (64-64 tanh)", bench.env)?;
+            for (batch, us) in &bench.inference_us {
+                writeln!(f, "  inference, batch {batch:5}   {us:10.1} µs")?;
+            }
+            writeln!(f, "  minibatch-64 update     {:10.1} µs", bench.minibatch_update_us)?;
         }
-        writeln!(f, "  minibatch-64 update     {:10.1} µs", self.minibatch_update_us)
+        Ok(())
     }
 }
 
@@ -39,7 +55,7 @@ fn synthetic_rollout(n: usize, spec: &EnvSpec) -> Rollout {
         act_dim: spec.act_dim(),
         mask_dim: 0,
         obs: (0..n * spec.obs_dim).map(|k| wave(k, 0.37)).collect(),
-        actions: (0..n * spec.act_dim()).map(|k| wave(k, 0.11)).collect(),
+        actions: (0..n * spec.act_dim()).map(|k| action(k, spec)).collect(),
         masks: Vec::new(),
         log_probs: (0..n).map(|k| -5.0 + 0.1 * wave(k, 0.7)).collect(),
         values: (0..n).map(|k| wave(k, 0.05)).collect(),
@@ -51,10 +67,24 @@ fn synthetic_rollout(n: usize, spec: &EnvSpec) -> Rollout {
     }
 }
 
-/// Times inference at a few batch sizes and the PPO minibatch update; `rounds` repetitions
-/// each, fastest reported.
+/// Action value `k` of a synthetic rollout: a smooth wave for a Box, an index cycling through
+/// each component's actions for a discrete space.
+fn action(k: usize, spec: &EnvSpec) -> f32 {
+    match spec.action_space.nvec() {
+        None => (k as f32 * 0.11).sin(),
+        Some(nvec) => ((k * 7 + k / 5) % nvec[k % nvec.len()]) as f32,
+    }
+}
+
+/// Times inference at a few batch sizes and the PPO minibatch update at each benched env's
+/// sizes; `rounds` repetitions each, fastest reported.
 pub fn learner_bench(rounds: usize) -> Result<LearnerBenchReport, EnvError> {
-    let spec = make_many("Walker2d-v4", 1)?[0].spec().clone();
+    let envs = BENCHED.iter().map(|id| bench_env(id, rounds)).collect::<Result<_, _>>()?;
+    Ok(LearnerBenchReport { envs })
+}
+
+fn bench_env(id: &str, rounds: usize) -> Result<EnvLearnerBench, EnvError> {
+    let spec = make_many(id, 1)?[0].spec().clone();
     let config =
         PPOConfig { n_steps: 2048, n_epochs: 1, minibatch_size: 64, ..PPOConfig::default() };
     let mut agent = PPOAgent::new(
@@ -88,5 +118,6 @@ pub fn learner_bench(rounds: usize) -> Result<LearnerBenchReport, EnvError> {
         agent.learn(&rollout, 0.0).expect("finite synthetic data");
         best = best.min(t.elapsed().as_secs_f64() / minibatches as f64);
     }
-    Ok(LearnerBenchReport { inference_us, minibatch_update_us: best * 1e6 })
+    let env = format!("{id} sizes ({} → {})", spec.obs_dim, spec.action_space);
+    Ok(EnvLearnerBench { env, inference_us, minibatch_update_us: best * 1e6 })
 }
