@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # `cinder sweep --emit slurm` on a real Slurm: starts the local one-node cluster
-# (scripts/slurm_cluster.sh), emits a tiny Pendulum sweep (A2C, 2 learning rates x 2 seeds, 6000
-# steps each) as a job array, submits it with sbatch, waits for it to leave the queue (timeout
+# (scripts/slurm_cluster.sh), emits a tiny CartPole-v1 sweep (A2C with discrete actions,
+# 2 learning rates x 2 seeds, 6000 steps each) as a job array, submits it with sbatch, waits for it to leave the queue (timeout
 # CINDER_SLURM_SWEEP_TIMEOUT, default 120 s), then runs the same sweep with the local pool and
 # checks that every task completed, that `--status` and `report` read the Slurm sweep, and that
 # every run's eval.csv is byte for byte the local pool's. Stops the cluster through a trap, even
@@ -62,7 +62,7 @@ work="$(mktemp -d /tmp/cinder-slurm-sweep.XXXXXX)"
 chmod 755 "$work"
 cp "$bin" "$work/cinder"
 cd "$work"
-spec=(--config "$root/configs/a2c_pendulum.toml" --grid agent.lr=1e-3,3e-4 --seeds 0-1
+spec=(--config "$root/configs/a2c_cartpole.toml" --grid agent.lr=1e-3,3e-4 --seeds 0-1
     --total-steps 6000 --set eval.every=2000 --set eval.episodes=2 --jobs 2)
 
 ./cinder sweep "${spec[@]}" --out "$work/slurm" --emit slurm --time 00:05:00 >/dev/null \
@@ -86,7 +86,7 @@ for i in 0 1 2 3; do
 done
 check "--status reads the Slurm sweep as done" \
     bash -c "./cinder sweep --status slurm | tail -n1 | grep -qx '4 runs: 4 done'"
-check "report reads the Slurm sweep" bash -c "./cinder report slurm | grep -q '^| a2c | Pendulum-v1 | 0.0003 | 2 |'"
+check "report reads the Slurm sweep" bash -c "./cinder report slurm | grep -q '^| a2c | CartPole-v1 | 0.0003 | 2 |'"
 
 ./cinder sweep "${spec[@]}" --out "$work/local" >/dev/null 2>&1 || die "the local sweep failed"
 runs=0

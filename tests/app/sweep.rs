@@ -2,7 +2,7 @@
 //! input fails in one line before anything starts; a sweep stopped (by `--stop-after-steps` or
 //! by SIGINT) and continued writes the same `eval.csv` bytes as one never stopped; `--task i`
 //! for every i gives the same runs as the local pool; `report` groups a folder mixing A2C and
-//! PPO runs and says which unfinished run it skipped.
+//! PPO runs and says which unfinished run it skipped, and reads and plots discrete runs.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
@@ -300,5 +300,25 @@ fn report_groups_a_mixed_folder_and_names_what_it_skips() {
     );
     assert!(stderr.contains(&want) && stderr.contains("line 3"), "{stderr}");
     assert!(stdout.contains("| a2c | Pendulum-v1 | 1 |"), "{stdout}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Runs of discrete agents (PPO on CartPole-v1) report and plot as any others.
+#[test]
+fn report_and_plot_read_discrete_runs() {
+    let dir = tmp("discrete");
+    let cartpole = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/ppo_cartpole.toml");
+    train(cartpole, &dir.join("s0"), "0", &[]);
+    train(cartpole, &dir.join("s1"), "1", &[]);
+    let out = cinder(&["report", dir.to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(stdout.contains("| ppo | CartPole-v1 | 2 |"), "{stdout}");
+    assert!(stdout.contains("first step ≥ 500 (seeds)"), "{stdout}");
+    let file = dir.join("cartpole.svg");
+    let out = cinder(&["plot", dir.to_str().unwrap(), "--out", file.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let svg = std::fs::read_to_string(&file).unwrap();
+    assert!(svg.contains("ppo · CartPole-v1 (mean, band min–max of 2 seeds)"), "legend");
     std::fs::remove_dir_all(&dir).unwrap();
 }
