@@ -51,7 +51,7 @@ struct MeanSquash {
 #[derive(Debug, Clone)]
 pub enum ActionDistribution {
     /// For a Box space.
-    Gaussian(DiagGaussian),
+    Gaussian(Box<DiagGaussian>),
     /// For a Discrete (one component) or MultiDiscrete space.
     Categorical(MultiCategorical),
 }
@@ -115,10 +115,10 @@ impl Actor {
         let out = self.mean(obs);
         match (&self.head, &self.log_std) {
             (Head::Gaussian(_), Some(log_std)) => match mask {
-                None => Ok(ActionDistribution::Gaussian(DiagGaussian {
-                    mean: out,
-                    log_std: log_std.val(),
-                })),
+                None => {
+                    let dist = DiagGaussian { mean: out, log_std: log_std.val() };
+                    Ok(ActionDistribution::Gaussian(Box::new(dist)))
+                }
                 Some(_) => {
                     Err(CategoricalError::Shape("a Gaussian policy takes no action mask".into()))
                 }

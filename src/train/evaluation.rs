@@ -17,7 +17,7 @@ pub(super) enum Evaluation {
     /// Running on a snapshot of the policy.
     Thread(JoinHandle<Outcome>),
     /// Done on the training thread, for an agent without a policy snapshot.
-    Done(Outcome),
+    Done(Box<Outcome>),
 }
 
 /// What an evaluation gives back.
@@ -44,7 +44,7 @@ impl Evaluation {
         let Some(mut policy) = agent.policy_snapshot().filter(|_| background) else {
             let t = Instant::now();
             let result = evaluate(agent, &mut venv, obs_norm.as_ref(), seed);
-            return Ok(Evaluation::Done(Outcome { venv, result, compute: t.elapsed() }));
+            return Ok(Evaluation::Done(Box::new(Outcome { venv, result, compute: t.elapsed() })));
         };
         let thread = std::thread::Builder::new().name("cinder-eval".into()).spawn(move || {
             let t = Instant::now();
@@ -60,7 +60,7 @@ impl Evaluation {
         match self {
             Evaluation::Done(outcome) => {
                 let held_up = outcome.compute;
-                (outcome, held_up)
+                (*outcome, held_up)
             }
             Evaluation::Thread(thread) => {
                 let t = Instant::now();
