@@ -15,7 +15,7 @@
 //! index, as cinder's mode), as the env takes it (`start` added). Exported with
 //! [`ExportOptions::action_mask`], the graph has a second input, `action_mask`, bool
 //! `[batch, Σ nvec]` (`true` = allowed), and masked logits are replaced by
-//! [`MASKED_LOGIT`](crate::nn::MASKED_LOGIT) before the ArgMax.
+//! [`MASKED_LOGIT`] before the ArgMax.
 //!
 //! The protocol buffer is written here (field numbers of `onnx.proto`): the ONNX crates on
 //! crates.io need protoc or a protobuf runtime for the few messages this takes.

@@ -91,6 +91,7 @@ pub mod normalize;
 pub mod observer;
 pub mod optim;
 pub mod policy;
+pub mod record;
 pub mod run_dir;
 pub mod seeding;
 pub mod stats;

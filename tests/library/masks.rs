@@ -1,10 +1,12 @@
 //! Action masks end to end: an env whose invalid actions end the episode, and which says which
 //! actions are valid only through its mask. A masked PPO or A2C agent learns it; the same agent
 //! without the mask (the env's mask hidden) cannot. The masked run also resumes bit for bit,
-//! and its checkpoint evaluates and acts under masks.
+//! and its checkpoint evaluates, acts and is drawn (recorded episodes through a scene) under
+//! masks.
 
 use cinder::agents::{A2CConfig, AgentConfig, PPOConfig};
 use cinder::config::Config;
+use cinder::envs::render::{Frame, RenderError, Scene};
 use cinder::envs::{Action, ActionSpace, Env, EnvError, EnvSpec, Step, VecEnv, parse_snapshot};
 use cinder::eval::evaluate;
 use cinder::policy::Policy;
@@ -217,4 +219,59 @@ fn evaluate_unmasked(dir: &std::path::Path, spec: &EnvSpec) -> f64 {
     let mut agent = checkpoint.load_agent(spec).unwrap();
     let norm = checkpoint.normalizers.obs.as_ref();
     evaluate(agent.as_mut(), &mut copies(8, false), norm, 11).unwrap().mean()
+}
+
+/// Draws a CueParity state as a 5 × 1 frame: white where an action is valid, then the cue and
+/// the action in red.
+struct CueScene;
+
+impl Scene for CueScene {
+    fn draw(
+        &mut self,
+        state: &[f64],
+        action: Option<&[f64]>,
+        out: &mut Frame,
+    ) -> Result<(), RenderError> {
+        if state.len() != 3 {
+            return Err(RenderError::State { env: "CueParity-v0", expected: 3, got: state.len() });
+        }
+        out.rgb.fill(0);
+        for valid in [state[1], state[2]] {
+            out.rgb[3 * valid as usize..3 * valid as usize + 3].fill(255);
+        }
+        out.rgb[12] = 100 + 100 * state[0] as u8 + action.map_or(0, |a| a[0] as u8);
+        Ok(())
+    }
+}
+
+/// The masked policy's recorded evaluation episodes, drawn: every step's action was one the
+/// previous state's mask allowed, and the returns are the evaluation's.
+#[test]
+fn a_masked_policys_episodes_are_recorded_and_drawn() {
+    let dir = temp("drawn");
+    best_return(&config(ppo(), 2_048), true, &dir);
+    let spec = CueParity::new(true).spec().clone();
+    let mut policy = Policy::load_for(&dir.join("last"), &spec).unwrap();
+    let envs: Vec<Box<dyn Env>> =
+        (0..3).map(|_| Box::new(CueParity::new(true)) as Box<dyn Env>).collect();
+    let played = cinder::record::play(&mut policy, envs, 1, 11).unwrap();
+    let evaluated = policy.evaluate(&mut copies(3, true), 11).unwrap();
+    assert_eq!(played.result, evaluated);
+    let mut scene = CueScene;
+    let mut frame = Frame::new(5, 1);
+    for (episode, length) in played.episodes.iter().zip(&evaluated.lengths) {
+        assert_eq!(episode.len(), length + 1);
+        for pair in episode.windows(2) {
+            let (before, after) = (&pair[0], &pair[1]);
+            let action = after.action.as_ref().unwrap()[0];
+            assert!(action == before.state[1] || action == before.state[2], "{action} was masked");
+            scene.draw(&after.state, after.action.as_deref(), &mut frame).unwrap();
+            assert_eq!(
+                frame.rgb.iter().filter(|&&v| v == 255).count(),
+                6,
+                "two valid actions drawn"
+            );
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
 }

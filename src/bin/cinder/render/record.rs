@@ -1,133 +1,20 @@
-//! Playing a checkpoint's evaluation episodes and keeping what each step looked like.
-//!
-//! The episodes are the library's own [`evaluate`] on env copies wrapped in a [`Recorder`]:
-//! recording wraps the evaluation loop instead of copying it (as Stable-Baselines3's
-//! `VecVideoRecorder` does), so the returns are exactly those of `cinder eval`.
+//! Playing a checkpoint's evaluation episodes and keeping what each step looked like: the
+//! library's [`cinder::record::play`] on the run's built-in env.
 
 use std::path::Path;
-use std::sync::{Arc, Mutex, PoisonError};
 
 use cinder::checkpoint::Checkpoint;
-use cinder::envs::{Action, Env, EnvError, EnvSpec, Step, VecEnv, make_many};
-use cinder::eval::EvalResult;
+use cinder::envs::make_many;
 use cinder::policy::Policy;
-
-/// What one step of an episode left behind: enough to draw it.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Frame {
-    /// The env's physical state after the step ([`Env::state`]).
-    pub state: Vec<f64>,
-    /// The (clipped) action the env was stepped with; `None` for the reset frame.
-    pub action: Option<Vec<f64>>,
-    /// Steps taken so far in the episode (0 for the reset frame).
-    pub step: usize,
-    /// Undiscounted return so far.
-    pub return_so_far: f64,
-}
-
-/// The episodes an env copy started, in order; the first one is its evaluation episode.
-type Log = Arc<Mutex<Vec<Vec<Frame>>>>;
-
-/// An env that forwards everything to `env` and appends every reset and step to `log`.
-struct Recorder {
-    env: Box<dyn Env>,
-    log: Log,
-}
-
-impl Recorder {
-    fn log(&self) -> std::sync::MutexGuard<'_, Vec<Vec<Frame>>> {
-        // The log is only pushed to; a poisoned lock still holds whole frames.
-        self.log.lock().unwrap_or_else(PoisonError::into_inner)
-    }
-}
-
-impl Env for Recorder {
-    fn spec(&self) -> &EnvSpec {
-        self.env.spec()
-    }
-
-    fn reset(&mut self, seed: Option<u64>) -> Vec<f64> {
-        let obs = self.env.reset(seed);
-        let frame = Frame { state: self.env.state(), action: None, step: 0, return_so_far: 0.0 };
-        self.log().push(vec![frame]);
-        obs
-    }
-
-    fn step(&mut self, action: Action<'_>) -> Result<Step, EnvError> {
-        let step = self.env.step(action)?;
-        let state = self.env.state();
-        if let Some(episode) = self.log().last_mut() {
-            let (steps, ret) = episode.last().map_or((0, 0.0), |f| (f.step, f.return_so_far));
-            episode.push(Frame {
-                state,
-                action: Some(action.values()),
-                step: steps + 1,
-                return_so_far: ret + step.reward,
-            });
-        }
-        Ok(step)
-    }
-
-    fn action_mask(&self) -> Option<Vec<bool>> {
-        self.env.action_mask()
-    }
-
-    fn state(&self) -> Vec<f64> {
-        self.env.state()
-    }
-
-    fn set_state(&mut self, state: &[f64]) -> Result<Vec<f64>, EnvError> {
-        self.env.set_state(state)
-    }
-
-    fn info(&self) -> Vec<(&'static str, f64)> {
-        self.env.info()
-    }
-
-    fn snapshot(&self) -> Result<serde_json::Value, EnvError> {
-        self.env.snapshot()
-    }
-
-    fn restore(&mut self, snapshot: &serde_json::Value) -> Result<(), EnvError> {
-        self.env.restore(snapshot)
-    }
-}
-
-/// A checkpoint's evaluation episodes with their frames.
-#[derive(Debug, Clone)]
-pub struct Played {
-    /// What `cinder eval` reports for the same checkpoint, episodes and seed.
-    pub result: EvalResult,
-    /// Per episode, its reset frame and one frame per step (`length + 1` frames).
-    pub episodes: Vec<Vec<Frame>>,
-}
+pub use cinder::record::Played;
 
 /// Plays `episodes` deterministic evaluation episodes of the checkpoint in `dir` (opened as
 /// `ckpt`) from `seed`, exactly as `cinder eval --episodes N --seed S` does.
 pub fn play(dir: &Path, ckpt: &Checkpoint, episodes: usize, seed: u64) -> Result<Played, String> {
     let config = &ckpt.config;
-    let logs: Vec<Log> = (0..episodes).map(|_| Log::default()).collect();
-    let envs: Vec<Box<dyn Env>> = make_many(&config.env.id, episodes)
-        .map_err(|e| e.to_string())?
-        .into_iter()
-        .zip(&logs)
-        .map(|(env, log)| Box::new(Recorder { env, log: Arc::clone(log) }) as Box<dyn Env>)
-        .collect();
-    let mut venv = VecEnv::new(envs, config.env.resolved_threads()).map_err(|e| e.to_string())?;
-    let mut policy =
-        Policy::load_for(dir, venv.spec()).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let result = policy.evaluate(&mut venv, seed).map_err(|e| e.to_string())?;
-    drop(venv);
-    let episodes = logs
-        .iter()
-        .zip(&result.lengths)
-        .map(|(log, &length)| {
-            let mut log = log.lock().unwrap_or_else(PoisonError::into_inner);
-            let mut frames = log.first_mut().map(std::mem::take).unwrap_or_default();
-            // `evaluate` may end an episode at the time limit that the env itself runs past.
-            frames.truncate(length + 1);
-            frames
-        })
-        .collect();
-    Ok(Played { result, episodes })
+    let envs = make_many(&config.env.id, episodes).map_err(|e| e.to_string())?;
+    let spec = envs[0].spec().clone();
+    let mut policy = Policy::load_for(dir, &spec).map_err(|e| format!("{}: {e}", dir.display()))?;
+    cinder::record::play(&mut policy, envs, config.env.resolved_threads(), seed)
+        .map_err(|e| e.to_string())
 }
