@@ -380,17 +380,57 @@ pub const REGISTRY: &[EnvEntry] = &[
             render::pendulum::PendulumScene::make
         ),
     },
-    EnvEntry { id: "CartPole-v1", build: EnvBuild::Ready(make_defaults::<CartPole>), render: None },
-    EnvEntry { id: "Acrobot-v1", build: EnvBuild::Ready(make_defaults::<Acrobot>), render: None },
+    EnvEntry {
+        id: "CartPole-v1",
+        build: EnvBuild::Ready(make_defaults::<CartPole>),
+        // 600 × 400 at Gymnasium's render_fps 50.
+        render: render::render_entry!(
+            600,
+            400,
+            50.0,
+            "render",
+            feature = "render",
+            render::cartpole::CartPoleScene::make
+        ),
+    },
+    EnvEntry {
+        id: "Acrobot-v1",
+        build: EnvBuild::Ready(make_defaults::<Acrobot>),
+        // 500 × 500 at Gymnasium's render_fps 15.
+        render: render::render_entry!(
+            500,
+            500,
+            15.0,
+            "render",
+            feature = "render",
+            render::acrobot::AcrobotScene::make
+        ),
+    },
     EnvEntry {
         id: "MountainCar-v0",
         build: EnvBuild::Ready(make_defaults::<MountainCar>),
-        render: None,
+        // 600 × 400 at Gymnasium's render_fps 30.
+        render: render::render_entry!(
+            600,
+            400,
+            30.0,
+            "render",
+            feature = "render",
+            render::mountain_car::MountainCarScene::make_discrete
+        ),
     },
     EnvEntry {
         id: "MountainCarContinuous-v0",
         build: EnvBuild::Ready(make_defaults::<MountainCarContinuous>),
-        render: None,
+        // 600 × 400 at Gymnasium's render_fps 30; the flag at its own goal, 0.45.
+        render: render::render_entry!(
+            600,
+            400,
+            30.0,
+            "render",
+            feature = "render",
+            render::mountain_car::MountainCarScene::make_continuous
+        ),
     },
     // Rendered frames: 480 × 480; dt = 0.002 s × frame_skip 4 is 125 steps a second.
     mujoco_entry!(

@@ -8,7 +8,15 @@
 //! entries still say what an env looks like, and that it needs the feature to be drawn.
 
 #[cfg(feature = "render")]
+pub(super) mod acrobot;
+#[cfg(feature = "render")]
+pub(super) mod cartpole;
+#[cfg(feature = "render")]
+pub(super) mod mountain_car;
+#[cfg(feature = "render")]
 pub(super) mod pendulum;
+#[cfg(feature = "render")]
+mod pygame;
 #[cfg(all(feature = "render", feature = "mujoco"))]
 pub(super) mod walker2d;
 

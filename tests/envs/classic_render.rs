@@ -1,0 +1,117 @@
+//! The classic-control scenes (CartPole-v1, Acrobot-v1, MountainCar-v0,
+//! MountainCarContinuous-v0) against the frames Gymnasium 1.1.1 itself draws (pygame 2.6.1) of
+//! the same states: `tests/fixtures/classic_frames/`, recorded by
+//! `scripts/reference/render_classic_frames.py`. Each frame must have Gymnasium's size and lie
+//! within 2/255 mean absolute difference per channel of Gymnasium's, and much nearer to the
+//! frame of its own state than to the env's other recorded frames.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use cinder::envs::find_env;
+use cinder::envs::render::{Frame, SceneOptions};
+use serde_json::Value;
+
+/// The goal: mean absolute difference per channel, in 1/255.
+const GOAL: f64 = 2.0;
+
+fn fixtures() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/classic_frames")
+}
+
+/// A recorded frame: its env, state and Gymnasium's RGB image.
+struct Recorded {
+    env: String,
+    state: Vec<f64>,
+    name: String,
+    gymnasium: Frame,
+}
+
+fn read_png(path: &Path) -> Frame {
+    let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut reader = png::Decoder::new(std::io::BufReader::new(file)).read_info().unwrap();
+    let mut rgb = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut rgb).unwrap();
+    assert_eq!(info.color_type, png::ColorType::Rgb, "{}", path.display());
+    rgb.truncate(info.buffer_size());
+    Frame { width: info.width, height: info.height, rgb }
+}
+
+fn recorded() -> Vec<Recorded> {
+    let json = std::fs::read_to_string(fixtures().join("states.json")).unwrap();
+    let json: Value = serde_json::from_str(&json).unwrap();
+    let frames = json["frames"].as_array().unwrap();
+    frames
+        .iter()
+        .map(|frame| {
+            let name = frame["png"].as_str().unwrap().to_string();
+            Recorded {
+                env: frame["env"].as_str().unwrap().to_string(),
+                state: frame["state"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect(),
+                gymnasium: read_png(&fixtures().join(&name)),
+                name,
+            }
+        })
+        .collect()
+}
+
+/// cinder's frame of `state`, at the registry entry's size.
+fn drawn(env: &str, state: &[f64]) -> Frame {
+    let look = find_env(env).and_then(|entry| entry.render).expect("drawable");
+    let options = SceneOptions { width: look.width, height: look.height, fast: false };
+    let mut scene = look.scene(env, &options).unwrap();
+    let mut frame = Frame::new(look.width, look.height);
+    scene.draw(state, None, &mut frame).unwrap();
+    frame
+}
+
+/// Mean absolute difference per channel, in 1/255.
+fn mean_difference(a: &Frame, b: &Frame) -> f64 {
+    assert_eq!((a.width, a.height), (b.width, b.height));
+    let sum: u64 = a.rgb.iter().zip(&b.rgb).map(|(&x, &y)| u64::from(x.abs_diff(y))).sum();
+    sum as f64 / a.rgb.len() as f64
+}
+
+#[test]
+fn classic_frames_match_gymnasium_within_two_255ths() {
+    let recorded = recorded();
+    assert_eq!(recorded.len(), 20, "frames in states.json");
+    let mut worst: BTreeMap<&str, f64> = BTreeMap::new();
+    for frame in &recorded {
+        let look = find_env(&frame.env).and_then(|entry| entry.render).unwrap();
+        let size = (frame.gymnasium.width, frame.gymnasium.height);
+        assert_eq!((look.width, look.height), size, "{}: Gymnasium's frame size", frame.name);
+        let diff = mean_difference(&drawn(&frame.env, &frame.state), &frame.gymnasium);
+        println!("{} {:?}: mean |difference| {diff:.4} / 255", frame.name, frame.state);
+        let max = worst.entry(&frame.env).or_default();
+        *max = max.max(diff);
+    }
+    for (env, max) in &worst {
+        println!("{env}: max over its frames {max:.4} / 255");
+    }
+    for frame in &recorded {
+        let diff = mean_difference(&drawn(&frame.env, &frame.state), &frame.gymnasium);
+        assert!(diff <= GOAL, "{}: mean |difference| {diff:.4} / 255 > {GOAL} / 255", frame.name);
+    }
+    assert_eq!(worst.len(), 4, "all four envs recorded: {worst:?}");
+}
+
+/// The comparison tells states apart: a scene drawing the wrong place or angle would be nearer
+/// to another state's frame than to its own.
+#[test]
+fn each_classic_frame_is_nearest_gymnasiums_frame_of_its_own_state() {
+    let recorded = recorded();
+    for frame in &recorded {
+        let ours = drawn(&frame.env, &frame.state);
+        let own = mean_difference(&ours, &frame.gymnasium);
+        for other in recorded.iter().filter(|o| o.env == frame.env && o.name != frame.name) {
+            let theirs = mean_difference(&ours, &other.gymnasium);
+            assert!(
+                own * 4.0 < theirs,
+                "{}: {own:.4} / 255 from its own frame, only {theirs:.4} from {}",
+                frame.name,
+                other.name
+            );
+        }
+    }
+}
