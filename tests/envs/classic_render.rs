@@ -1,9 +1,10 @@
 //! The classic-control scenes (CartPole-v1, Acrobot-v1, MountainCar-v0,
 //! MountainCarContinuous-v0) against the frames Gymnasium 1.1.1 itself draws (pygame 2.6.1) of
 //! the same states: `tests/fixtures/classic_frames/`, recorded by
-//! `scripts/reference/render_classic_frames.py`. Each frame must have Gymnasium's size and lie
-//! within 2/255 mean absolute difference per channel of Gymnasium's, and much nearer to the
-//! frame of its own state than to the env's other recorded frames.
+//! `scripts/reference/render_classic_frames.py`. Each frame must have Gymnasium's size, lie
+//! within 2/255 mean absolute difference per channel of Gymnasium's with at most 100 pixels off
+//! by more than a quarter of full scale (which a scene one pixel off exceeds), and be much
+//! nearer to the frame of its own state than to the env's other recorded frames.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -14,6 +15,12 @@ use serde_json::Value;
 
 /// The goal: mean absolute difference per channel, in 1/255.
 const GOAL: f64 = 2.0;
+/// Pixels allowed to differ by more than [`FAR`] in some channel. The mean alone forgives a
+/// whole scene drawn a pixel off (0.04 to 0.27 / 255 on these frames); such a scene has 123 to
+/// 646 far pixels on most frames, and cinder's frames at most 69 (MountainCar's hill line).
+const FAR_PIXELS: usize = 100;
+/// A channel difference that is more than anti-aliasing's rounding: a quarter of full scale.
+const FAR: u8 = 64;
 
 fn fixtures() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/classic_frames")
@@ -47,7 +54,12 @@ fn recorded() -> Vec<Recorded> {
             let name = frame["png"].as_str().unwrap().to_string();
             Recorded {
                 env: frame["env"].as_str().unwrap().to_string(),
-                state: frame["state"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect(),
+                state: frame["state"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|v| v.as_f64().unwrap())
+                    .collect(),
                 gymnasium: read_png(&fixtures().join(&name)),
                 name,
             }
@@ -72,6 +84,12 @@ fn mean_difference(a: &Frame, b: &Frame) -> f64 {
     sum as f64 / a.rgb.len() as f64
 }
 
+/// Pixels of which some channel differs by more than [`FAR`].
+fn far_pixels(a: &Frame, b: &Frame) -> usize {
+    let far = |(p, q): (&[u8], &[u8])| p.iter().zip(q).any(|(x, y)| x.abs_diff(*y) > FAR);
+    a.rgb.chunks_exact(3).zip(b.rgb.chunks_exact(3)).filter(|&pair| far(pair)).count()
+}
+
 #[test]
 fn classic_frames_match_gymnasium_within_two_255ths() {
     let recorded = recorded();
@@ -81,8 +99,13 @@ fn classic_frames_match_gymnasium_within_two_255ths() {
         let look = find_env(&frame.env).and_then(|entry| entry.render).unwrap();
         let size = (frame.gymnasium.width, frame.gymnasium.height);
         assert_eq!((look.width, look.height), size, "{}: Gymnasium's frame size", frame.name);
-        let diff = mean_difference(&drawn(&frame.env, &frame.state), &frame.gymnasium);
-        println!("{} {:?}: mean |difference| {diff:.4} / 255", frame.name, frame.state);
+        let ours = drawn(&frame.env, &frame.state);
+        let (diff, far) =
+            (mean_difference(&ours, &frame.gymnasium), far_pixels(&ours, &frame.gymnasium));
+        println!(
+            "{} {:?}: mean |difference| {diff:.4} / 255, {far} pixels off by more than {FAR}",
+            frame.name, frame.state
+        );
         let max = worst.entry(&frame.env).or_default();
         *max = max.max(diff);
     }
@@ -90,10 +113,24 @@ fn classic_frames_match_gymnasium_within_two_255ths() {
         println!("{env}: max over its frames {max:.4} / 255");
     }
     for frame in &recorded {
-        let diff = mean_difference(&drawn(&frame.env, &frame.state), &frame.gymnasium);
+        let ours = drawn(&frame.env, &frame.state);
+        let diff = mean_difference(&ours, &frame.gymnasium);
         assert!(diff <= GOAL, "{}: mean |difference| {diff:.4} / 255 > {GOAL} / 255", frame.name);
+        let far = far_pixels(&ours, &frame.gymnasium);
+        assert!(far <= FAR_PIXELS, "{}: {far} pixels off by more than {FAR}", frame.name);
     }
     assert_eq!(worst.len(), 4, "all four envs recorded: {worst:?}");
+}
+
+/// The checks above catch a scene one pixel off: the cart drawn one pixel (1/125 m) right of
+/// Gymnasium's upright cart.
+#[test]
+fn a_cart_one_pixel_off_fails_the_far_pixels_check() {
+    let upright = recorded().into_iter().find(|f| f.name == "cartpole_0.png").unwrap();
+    let shifted = drawn("CartPole-v1", &[1.0 / 125.0, 0.0, 0.0, 0.0]);
+    let far = far_pixels(&shifted, &upright.gymnasium);
+    assert!(far > FAR_PIXELS, "only {far} pixels off by more than {FAR}");
+    assert!(far_pixels(&drawn("CartPole-v1", &upright.state), &upright.gymnasium) <= FAR_PIXELS);
 }
 
 /// The comparison tells states apart: a scene drawing the wrong place or angle would be nearer

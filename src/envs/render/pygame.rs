@@ -82,7 +82,16 @@ impl Canvas {
     /// Where the centre of surface pixel `(x, y)` lands, after the flip.
     fn at(&self, x: f64, y: f64) -> (f32, f32) {
         let (ox, oy) = self.offset;
-        (ox + self.scale * (x as f32 + 0.5), oy + self.scale * (self.surface_height - 0.5 - y as f32))
+        (
+            ox + self.scale * (x as f32 + 0.5),
+            oy + self.scale * (self.surface_height - 0.5 - y as f32),
+        )
+    }
+
+    /// One surface pixel, as a stroke width just over it: tiny-skia draws strokes of one pixel
+    /// or less as hairlines, whose corners are not full, and pygame's polygons' are.
+    fn line_width(&self) -> f32 {
+        self.scale * 1.001
     }
 
     /// `surf.fill((255, 255, 255))`.
@@ -125,10 +134,17 @@ impl Canvas {
 
     /// `gfxdraw.aapolygon(surf, points, color)` then `gfxdraw.filled_polygon(...)`.
     pub(super) fn polygon(&mut self, points: &[(f64, f64)], color: Rgb) {
-        let integer = || points.iter().map(|&(x, y)| (x.trunc(), y.trunc()));
-        self.fill(self.path(integer(), true), color);
-        let outline = Stroke { width: self.scale, line_join: LineJoin::Miter, ..Stroke::default() };
-        self.stroke(self.path(integer(), true), color, &outline);
+        let integer: Vec<_> = points.iter().map(|&(x, y)| (x.trunc(), y.trunc())).collect();
+        let (Some(&first), Some(&last)) = (integer.first(), integer.last()) else { return };
+        // The outline starts halfway along the closing edge: tiny-skia's stroker leaves the
+        // corner where a closed contour starts less than square, and every corner of pygame's
+        // outline is full.
+        let start = ((first.0 + last.0) / 2.0, (first.1 + last.1) / 2.0);
+        let contour = || std::iter::once(start).chain(integer.iter().copied());
+        self.fill(self.path(contour(), true), color);
+        let outline =
+            Stroke { width: self.line_width(), line_join: LineJoin::Miter, ..Stroke::default() };
+        self.stroke(self.path(contour(), true), color, &outline);
     }
 
     /// `gfxdraw.aacircle(surf, x, y, r, color)` then `gfxdraw.filled_circle(...)`.
@@ -162,6 +178,9 @@ impl Canvas {
 
     /// `pygame.draw.aalines(surf, points=points, closed=False, color=color)`.
     pub(super) fn aalines(&mut self, points: &[(f64, f64)], color: Rgb) {
+        // One pixel wide: at Gymnasium's size tiny-skia draws it as an anti-aliased hairline,
+        // which is nearer pygame's line (0.07 / 255 mean difference on MountainCar's frames)
+        // than a stroke just over one pixel, as polygons' outlines take (0.18 / 255).
         let line = Stroke {
             width: self.scale,
             line_cap: LineCap::Square,
