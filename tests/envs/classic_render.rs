@@ -9,8 +9,8 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use cinder::envs::find_env;
 use cinder::envs::render::{Frame, SceneOptions};
+use cinder::envs::{drawable_ids, find_env};
 use serde_json::Value;
 
 /// The goal: mean absolute difference per channel, in 1/255.
@@ -150,5 +150,22 @@ fn each_classic_frame_is_nearest_gymnasiums_frame_of_its_own_state() {
                 other.name
             );
         }
+    }
+}
+
+/// The registry says how each looks: Gymnasium's frame size and `metadata["render_fps"]`.
+#[test]
+fn the_classic_envs_are_drawable_at_gymnasiums_size_and_rate() {
+    let ids = drawable_ids();
+    let envs = [
+        ("CartPole-v1", (600, 400), 50.0),
+        ("Acrobot-v1", (500, 500), 15.0),
+        ("MountainCar-v0", (600, 400), 30.0),
+        ("MountainCarContinuous-v0", (600, 400), 30.0),
+    ];
+    for (id, (width, height), fps) in envs {
+        assert!(ids.contains(&id), "{id} is drawable: {ids:?}");
+        let look = find_env(id).and_then(|entry| entry.render).unwrap();
+        assert_eq!((look.width, look.height, look.fps), (width, height, fps), "{id}");
     }
 }
