@@ -16,7 +16,7 @@
 //!   columns, both ends included (`draw.line` truncates its float end points).
 //! - `draw.aalines`: float points, pixel centres at integers, each point's weight shared
 //!   linearly between the two nearest pixel rows (columns): a one-pixel-wide anti-aliased
-//!   stroke, its ends squared off.
+//!   line (tiny-skia's hairline at Gymnasium's size), its ends squared off.
 //! - `pygame.math.Vector2.rotate_rad`: [`rotate_rad`], with pygame's exact quarter turns.
 //!
 //! Gymnasium's frames are one fixed size; a canvas of another size scales the drawing
@@ -179,7 +179,7 @@ impl Canvas {
     /// `pygame.draw.aalines(surf, points=points, closed=False, color=color)`.
     pub(super) fn aalines(&mut self, points: &[(f64, f64)], color: Rgb) {
         // One pixel wide: at Gymnasium's size tiny-skia draws it as an anti-aliased hairline,
-        // which is nearer pygame's line (0.07 / 255 mean difference on MountainCar's frames)
+        // which is nearer pygame's line (0.08 / 255 mean difference on MountainCar's frames)
         // than a stroke just over one pixel, as polygons' outlines take (0.18 / 255).
         let line = Stroke {
             width: self.scale,
