@@ -95,15 +95,11 @@ impl Scene for AcrobotScene {
 
 #[cfg(test)]
 mod tests {
+    use super::super::pygame::pixel;
     use super::*;
 
     const LINK_RGB: [u8; 3] = [0, 204, 204];
     const WHITE: [u8; 3] = [255; 3];
-
-    fn pixel(frame: &Frame, x: u32, y: u32) -> [u8; 3] {
-        let at = ((y * frame.width + x) * 3) as usize;
-        [frame.rgb[at], frame.rgb[at + 1], frame.rgb[at + 2]]
-    }
 
     fn drawn(theta1: f64, theta2: f64) -> Frame {
         let mut scene = AcrobotScene::new(500, 500).unwrap();

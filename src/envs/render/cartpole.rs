@@ -78,16 +78,12 @@ impl Scene for CartPoleScene {
 
 #[cfg(test)]
 mod tests {
+    use super::super::pygame::pixel;
     use super::*;
 
     const BLACK: [u8; 3] = [0, 0, 0];
     const WHITE: [u8; 3] = [255; 3];
     const POLE_RGB: [u8; 3] = [202, 152, 101];
-
-    fn pixel(frame: &Frame, x: u32, y: u32) -> [u8; 3] {
-        let at = ((y * frame.width + x) * 3) as usize;
-        [frame.rgb[at], frame.rgb[at + 1], frame.rgb[at + 2]]
-    }
 
     fn drawn(x: f64, theta: f64) -> Frame {
         let mut scene = CartPoleScene::new(600, 400).unwrap();

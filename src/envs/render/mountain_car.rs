@@ -120,15 +120,11 @@ impl Scene for MountainCarScene {
 
 #[cfg(test)]
 mod tests {
+    use super::super::pygame::pixel;
     use super::*;
 
     const BLACK_RGB: [u8; 3] = [0, 0, 0];
     const WHITE: [u8; 3] = [255; 3];
-
-    fn pixel(frame: &Frame, x: u32, y: u32) -> [u8; 3] {
-        let at = ((y * frame.width + x) * 3) as usize;
-        [frame.rgb[at], frame.rgb[at + 1], frame.rgb[at + 2]]
-    }
 
     fn drawn(goal: f64, position: f64) -> Frame {
         let mut scene = MountainCarScene::new(600, 400, "MountainCar-v0", goal).unwrap();

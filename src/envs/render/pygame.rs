@@ -204,14 +204,16 @@ impl Canvas {
     }
 }
 
+/// The RGB of pixel `(x, y)` (column, row from the top) of `frame`, for the scenes' tests.
+#[cfg(test)]
+pub(super) fn pixel(frame: &Frame, x: u32, y: u32) -> [u8; 3] {
+    let at = ((y * frame.width + x) * 3) as usize;
+    [frame.rgb[at], frame.rgb[at + 1], frame.rgb[at + 2]]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn pixel(frame: &Frame, x: u32, y: u32) -> [u8; 3] {
-        let at = ((y * frame.width + x) * 3) as usize;
-        [frame.rgb[at], frame.rgb[at + 1], frame.rgb[at + 2]]
-    }
 
     #[test]
     fn quarter_turns_are_exact_and_others_rotate_counter_clockwise() {
