@@ -95,6 +95,7 @@ fn classic_frames_match_gymnasium_within_two_255ths() {
     let recorded = recorded();
     assert_eq!(recorded.len(), 20, "frames in states.json");
     let mut worst: BTreeMap<&str, f64> = BTreeMap::new();
+    let mut failed = Vec::new();
     for frame in &recorded {
         let look = find_env(&frame.env).and_then(|entry| entry.render).unwrap();
         let size = (frame.gymnasium.width, frame.gymnasium.height);
@@ -106,20 +107,20 @@ fn classic_frames_match_gymnasium_within_two_255ths() {
             "{} {:?}: mean |difference| {diff:.4} / 255, {far} pixels off by more than {FAR}",
             frame.name, frame.state
         );
+        if diff > GOAL || far > FAR_PIXELS {
+            failed.push(format!("{}: {diff:.4} / 255, {far} pixels far off", frame.name));
+        }
         let max = worst.entry(&frame.env).or_default();
         *max = max.max(diff);
     }
     for (env, max) in &worst {
         println!("{env}: max over its frames {max:.4} / 255");
     }
-    for frame in &recorded {
-        let ours = drawn(&frame.env, &frame.state);
-        let diff = mean_difference(&ours, &frame.gymnasium);
-        assert!(diff <= GOAL, "{}: mean |difference| {diff:.4} / 255 > {GOAL} / 255", frame.name);
-        let far = far_pixels(&ours, &frame.gymnasium);
-        assert!(far <= FAR_PIXELS, "{}: {far} pixels off by more than {FAR}", frame.name);
-    }
     assert_eq!(worst.len(), 4, "all four envs recorded: {worst:?}");
+    assert!(
+        failed.is_empty(),
+        "above {GOAL} / 255 or {FAR_PIXELS} pixels off by more than {FAR}: {failed:?}"
+    );
 }
 
 /// The checks above catch a scene one pixel off: the cart drawn one pixel (1/125 m) right of
