@@ -1,7 +1,8 @@
 //! A discrete policy through the app, as a user drives it: PPO on CartPole-v1 (Discrete(2))
-//! stopped and resumed logs what an uninterrupted run does, `cinder eval` plays it, and its ONNX
+//! stopped and resumed logs what an uninterrupted run does, `cinder eval` plays it, its ONNX
 //! export, with and without the action-mask input, gives cinder's actions and logits in
-//! onnxruntime. (It shares the stop-and-resume helpers of `resume`.)
+//! onnxruntime, and `cinder render` draws its episode. (It shares the stop-and-resume helpers
+//! of `resume`.)
 
 use std::path::Path;
 use std::process::Command;
@@ -64,6 +65,18 @@ fn a_discrete_run_resumes_evaluates_and_exports() {
     onnx_matches(&best, &model, false);
     let masked = whole.join("policy_masked.onnx");
     onnx_matches(&best, &masked, true);
+
+    // One frame per step of the evaluation episode, plus the reset's, at Gymnasium's 600 × 400.
+    let frames = whole.join("frames");
+    let args = ["render", "--checkpoint", best.to_str().unwrap(), "--episodes", "1", "-o"];
+    let out = check(&cinder(&[&args[..], &[&format!("{}/", frames.display())]].concat()));
+    let length = eval["lengths"][0].as_u64().unwrap() as usize;
+    let pngs = std::fs::read_dir(&frames).unwrap().count();
+    assert_eq!(pngs, length + 1, "{out}");
+    let first = std::fs::read_dir(&frames).unwrap().next().unwrap().unwrap().path();
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(first).unwrap()));
+    let info = decoder.read_info().unwrap();
+    assert_eq!((info.info().width, info.info().height), (600, 400));
     for d in [whole, pieces] {
         std::fs::remove_dir_all(d).unwrap();
     }

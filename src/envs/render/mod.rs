@@ -3,9 +3,10 @@
 //! the [`REGISTRY`](super::REGISTRY) (its frame size, frame rate and scene), so that whoever
 //! shows episodes (`cinder render`) needs to know nothing of any env.
 //!
-//! The scenes themselves need the `render` cargo feature (Pendulum-v1 in pure Rust with
-//! tiny-skia; MuJoCo envs through MuJoCo's own renderer when `mujoco` is on too); without it the
-//! entries still say what an env looks like, and that it needs the feature to be drawn.
+//! The scenes themselves need the `render` cargo feature (Pendulum-v1 and the classic-control
+//! envs in pure Rust with tiny-skia, the latter through pygame's drawing calls; MuJoCo envs
+//! through MuJoCo's own renderer when `mujoco` is on too); without it the entries still say what
+//! an env looks like, and that it needs the feature to be drawn.
 
 #[cfg(feature = "render")]
 pub(super) mod acrobot;

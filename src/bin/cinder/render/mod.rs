@@ -43,15 +43,16 @@ pub struct RenderArgs {
     /// Play the evaluation episodes of the run with this train.seed.
     #[arg(long, value_name = "N")]
     episodes_of_run_seed: Option<u64>,
-    /// Width of one tile in pixels [default: Gymnasium's, 500 for Pendulum-v1, 480 for
-    /// Walker2d-v4].
+    /// Width of one tile in pixels [default: Gymnasium's, e.g. 500 for Pendulum-v1, 600 for
+    /// CartPole-v1, 480 for Walker2d-v4].
     #[arg(long, value_name = "W", requires = "height")]
     width: Option<u32>,
     /// Height of one tile in pixels [default: Gymnasium's].
     #[arg(long, value_name = "H", requires = "width")]
     height: Option<u32>,
-    /// Frames per second of the output [default: the env's real time, 30 for Pendulum-v1,
-    /// 125 for Walker2d-v4]; a GIF keeps every k-th frame to play at most 30 per second.
+    /// Frames per second of the output [default: the env's real time, e.g. 30 for
+    /// Pendulum-v1, 50 for CartPole-v1, 125 for Walker2d-v4]; a GIF keeps every k-th frame to
+    /// play at most 30 per second.
     #[arg(long, value_name = "F")]
     fps: Option<f64>,
     /// Walker2d-v4: draw with a 1024-pixel shadow map and no multisampling instead of
