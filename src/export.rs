@@ -25,7 +25,7 @@ use std::path::Path;
 use crate::agents::load_networks;
 use crate::checkpoint::{Checkpoint, CheckpointError};
 use crate::envs::{ActionSpace, EnvSpec};
-use crate::nn::{Activation, MASKED_LOGIT};
+use crate::nn::{Activation, MASKED_LOGIT, Mlp};
 use crate::normalize::{CLIP, EPS};
 
 /// The ONNX operator set the exported graph uses.
@@ -171,38 +171,8 @@ pub fn export_onnx(
     let actor = &networks.actor;
     let mut g = Graph::default();
 
-    let mut x = match &checkpoint.normalizers.obs {
-        Some(norm) => {
-            let scale: Vec<f64> = norm.rms.var.iter().map(|v| (v + EPS).sqrt()).collect();
-            g.constant(f64_tensor("obs_mean", &[spec.obs_dim], &norm.rms.mean));
-            g.constant(f64_tensor("obs_scale", &[spec.obs_dim], &scale));
-            g.constant(f64_tensor("obs_clip_low", &[], &[-CLIP]));
-            g.constant(f64_tensor("obs_clip_high", &[], &[CLIP]));
-            let centred = g.node("Sub", &["obs", "obs_mean"], "obs_centred", vec![]);
-            let scaled = g.node("Div", &[&centred, "obs_scale"], "obs_scaled", vec![]);
-            g.node("Clip", &[&scaled, "obs_clip_low", "obs_clip_high"], "obs_normalized", vec![])
-        }
-        None => "obs".to_string(),
-    };
-    let to_float = Message::default().string(1, "to").int(3, FLOAT.into()).int(20, 2);
-    x = g.node("Cast", &[&x], "x0", vec![to_float]);
-
-    let mlp = actor.mean_network();
-    let layers = mlp.dense_layers();
-    let activation = match mlp.activation() {
-        Activation::Tanh => "Tanh",
-        Activation::Relu => "Relu",
-    };
-    for (i, layer) in layers.iter().enumerate() {
-        let (w, b) = (format!("layer{i}_weight"), format!("layer{i}_bias"));
-        g.constant(f32_tensor(&w, &[layer.d_in, layer.d_out], &layer.weight));
-        g.constant(f32_tensor(&b, &[layer.d_out], &layer.bias));
-        let product = g.node("MatMul", &[&x, &w], &format!("layer{i}_matmul"), vec![]);
-        x = g.node("Add", &[&product, &b], &format!("layer{i}_out"), vec![]);
-        if i + 1 < layers.len() {
-            x = g.node(activation, &[&x], &format!("layer{i}_act"), vec![]);
-        }
-    }
+    let mut x = normalized_obs(&mut g, checkpoint, spec.obs_dim);
+    x = actor_network(&mut g, actor.mean_network(), x);
     let mut inputs = vec![value_info("obs", DOUBLE, spec.obs_dim)];
     let outputs = match &spec.action_space {
         ActionSpace::Box { .. } => {
@@ -238,6 +208,47 @@ pub fn export_onnx(
         normalizes_obs,
         bytes: bytes.len(),
     })
+}
+
+/// The graph from input `obs` to the float32 observations the networks take: the run's
+/// normalisation (in float64), then a cast. Returns the value's name.
+fn normalized_obs(g: &mut Graph, checkpoint: &Checkpoint, obs_dim: usize) -> String {
+    let x = match &checkpoint.normalizers.obs {
+        Some(norm) => {
+            let scale: Vec<f64> = norm.rms.var.iter().map(|v| (v + EPS).sqrt()).collect();
+            g.constant(f64_tensor("obs_mean", &[obs_dim], &norm.rms.mean));
+            g.constant(f64_tensor("obs_scale", &[obs_dim], &scale));
+            g.constant(f64_tensor("obs_clip_low", &[], &[-CLIP]));
+            g.constant(f64_tensor("obs_clip_high", &[], &[CLIP]));
+            let centred = g.node("Sub", &["obs", "obs_mean"], "obs_centred", vec![]);
+            let scaled = g.node("Div", &[&centred, "obs_scale"], "obs_scaled", vec![]);
+            g.node("Clip", &[&scaled, "obs_clip_low", "obs_clip_high"], "obs_normalized", vec![])
+        }
+        None => "obs".to_string(),
+    };
+    let to_float = Message::default().string(1, "to").int(3, FLOAT.into()).int(20, 2);
+    g.node("Cast", &[&x], "x0", vec![to_float])
+}
+
+/// The actor's MLP on value `x`: MatMul, Add and the activation per hidden layer, then the
+/// linear output. Returns the output's name.
+fn actor_network(g: &mut Graph, mlp: &Mlp, mut x: String) -> String {
+    let layers = mlp.dense_layers();
+    let activation = match mlp.activation() {
+        Activation::Tanh => "Tanh",
+        Activation::Relu => "Relu",
+    };
+    for (i, layer) in layers.iter().enumerate() {
+        let (w, b) = (format!("layer{i}_weight"), format!("layer{i}_bias"));
+        g.constant(f32_tensor(&w, &[layer.d_in, layer.d_out], &layer.weight));
+        g.constant(f32_tensor(&b, &[layer.d_out], &layer.bias));
+        let product = g.node("MatMul", &[&x, &w], &format!("layer{i}_matmul"), vec![]);
+        x = g.node("Add", &[&product, &b], &format!("layer{i}_out"), vec![]);
+        if i + 1 < layers.len() {
+            x = g.node(activation, &[&x], &format!("layer{i}_act"), vec![]);
+        }
+    }
+    x
 }
 
 /// The `logits` and `action` outputs of a discrete policy whose network output is `x`: per

@@ -365,7 +365,8 @@ impl Checkpoint {
         }
         let space = space.unwrap_or_else(|| format!("{} action values", meta.act_dim));
         Err(CheckpointError::Mismatch(format!(
-            "{} is for {} ({} observation values → {space}), the envs given are {} ({} → {})",
+            "{} is for {} ({} observation values → {space}), the envs given are {} ({} \
+             observation values → {})",
             self.dir.display(),
             meta.env_id,
             meta.obs_dim,

@@ -155,7 +155,19 @@ fn a_checkpoint_refuses_another_env() {
     let mut other = Line::new().spec().clone();
     other.obs_dim = 3;
     let error = checkpoint.load_agent(&other).err().expect("another env is refused");
-    assert!(error.to_string().contains("Line-v0 (1 → 1)"), "{error}");
+    let want = "is for Line-v0 (1 observation values → Box(-1.0, 1.0, (1,))), the envs given \
+                are Line-v0 (3 observation values → Box(-1.0, 1.0, (1,)))";
+    assert!(error.to_string().contains(want), "{error}");
+    // Another action space, same sizes: refused too.
+    let mut discrete = Line::new().spec().clone();
+    discrete.action_space = cinder::envs::ActionSpace::discrete(1);
+    let error = checkpoint.load_agent(&discrete).err().expect("another action space is refused");
+    assert!(
+        error
+            .to_string()
+            .contains("the envs given are Line-v0 (1 observation values → Discrete(1))"),
+        "{error}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

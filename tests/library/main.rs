@@ -14,6 +14,7 @@ mod config_keys;
 mod eval;
 mod learning;
 mod masks;
+mod multi_discrete;
 mod observer;
 mod run_dir;
 mod yardstick;
