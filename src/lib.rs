@@ -96,6 +96,8 @@ pub mod run_dir;
 pub mod seeding;
 pub mod stats;
 pub mod train;
+#[cfg(feature = "tune")]
+pub mod tune;
 pub mod yardstick;
 
 mod avx2;

@@ -1,6 +1,6 @@
-//! The `cinder` app as a user runs it: the command line, sweeps (local and Slurm), rendering,
-//! ONNX export checked in onnxruntime, TensorBoard logs read by TensorBoard, statistics checked
-//! against rliable, stop and resume, the Pendulum yardstick.
+//! The `cinder` app as a user runs it: the command line, sweeps (local and Slurm), hyper-parameter
+//! studies, rendering, ONNX export checked in onnxruntime, TensorBoard logs read by TensorBoard,
+//! statistics checked against rliable, stop and resume, the Pendulum yardstick.
 
 #[path = "../support.rs"]
 mod support;
@@ -16,6 +16,7 @@ mod resume;
 mod stats;
 mod sweep;
 mod tensorboard;
+mod tune;
 mod yardstick;
 
 use std::path::{Path, PathBuf};

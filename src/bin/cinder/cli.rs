@@ -42,6 +42,8 @@ enum Command {
     Plot(PlotArgs),
     /// Train many runs (grid points × seeds) at once, locally or as a Slurm job array.
     Sweep(crate::sweep::SweepArgs),
+    /// Search hyper-parameters: TPE sampling, pruning, a study database (SQLite).
+    Tune(crate::tune::TuneArgs),
     /// Write a checkpoint's deterministic policy as an ONNX model.
     Export(ExportArgs),
     /// The config reference: every key with its default, allowed values and meaning.
@@ -235,6 +237,7 @@ pub fn run(cli: Cli) -> Result<(), String> {
         (Some(Command::Bench(args)), _) => run_bench(args),
         (Some(Command::Plot(args)), _) => run_plot(args),
         (Some(Command::Sweep(args)), _) => crate::sweep::run(args),
+        (Some(Command::Tune(args)), _) => crate::tune::run(args),
         (Some(Command::Export(args)), _) => run_export(args),
         (Some(Command::Config(args)), _) => {
             let reference = if args.markdown {

@@ -1,5 +1,6 @@
 //! The `cinder` binary: the command line ([`cli`]) over the library, with the parts only the
-//! command line uses: benchmarks, reports, plots, sweeps and rendered episodes.
+//! command line uses: benchmarks, reports, plots, sweeps, hyper-parameter studies and rendered
+//! episodes.
 
 mod bench;
 mod cli;
@@ -10,6 +11,7 @@ mod render;
 mod report;
 mod statistics;
 mod sweep;
+mod tune;
 
 use std::io::IsTerminal;
 use std::process::ExitCode;

@@ -20,9 +20,11 @@ use crate::statistics::group_scores;
 /// The embedded font (DejaVu Sans, Bitstream Vera license: `assets/fonts/DejaVuSans-LICENSE.txt`).
 const FONT_BYTES: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
 /// The family name the plots ask for.
-const FONT: &str = "sans-serif";
-const SIZE: (u32, u32) = (900, 540);
-const COLOURS: [RGBColor; 8] = [
+pub const FONT: &str = "sans-serif";
+/// A chart's size in pixels.
+pub const SIZE: (u32, u32) = (900, 540);
+/// The groups' colours, in order.
+pub const COLOURS: [RGBColor; 8] = [
     RGBColor(0x1f, 0x77, 0xb4),
     RGBColor(0xd6, 0x27, 0x28),
     RGBColor(0x2c, 0xa0, 0x2c),
@@ -44,7 +46,8 @@ fn steps_label(v: f64) -> String {
     }
 }
 
-fn trim(v: f64) -> String {
+/// At most two decimals, trailing zeros dropped.
+pub fn trim(v: f64) -> String {
     let s = format!("{v:.2}");
     s.trim_end_matches('0').trim_end_matches('.').to_string()
 }
@@ -172,8 +175,17 @@ pub fn performance_profiles(
     render(out, &axes, &curves)
 }
 
-/// Writes the chart to `out`, SVG or PNG by its extension.
-fn render(out: &Path, axes: &Axes, curves: &[Curve]) -> Result<(), String> {
+/// Something drawn on a chart's area, by any plotters backend.
+pub trait Chart {
+    /// Draws it on `root`.
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: DrawingArea<DB, Shift>,
+    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>>;
+}
+
+/// Writes `chart` to `out` at `size`, SVG or PNG by its extension, in the embedded font.
+pub fn write_chart(out: &Path, size: (u32, u32), chart: &impl Chart) -> Result<(), String> {
     static REGISTER: Once = Once::new();
     REGISTER.call_once(|| {
         // The font is compiled in and known to parse; a failure would show as missing text.
@@ -181,16 +193,34 @@ fn render(out: &Path, axes: &Axes, curves: &[Curve]) -> Result<(), String> {
     });
     let fail = |e: String| format!("{}: {e}", out.display());
     match out.extension().and_then(|e| e.to_str()) {
-        Some("svg") => {
-            let root = SVGBackend::new(out, SIZE).into_drawing_area();
-            draw(root, axes, curves).map_err(|e| fail(e.to_string()))
-        }
-        Some("png") => {
-            let root = BitMapBackend::new(out, SIZE).into_drawing_area();
-            draw(root, axes, curves).map_err(|e| fail(e.to_string()))
-        }
+        Some("svg") => chart
+            .draw(SVGBackend::new(out, size).into_drawing_area())
+            .map_err(|e| fail(e.to_string())),
+        Some("png") => chart
+            .draw(BitMapBackend::new(out, size).into_drawing_area())
+            .map_err(|e| fail(e.to_string())),
         _ => Err(format!("{}: the plot must be a .svg or .png file", out.display())),
     }
+}
+
+/// A chart of curves with bands.
+struct CurveChart<'a> {
+    axes: &'a Axes<'a>,
+    curves: &'a [Curve],
+}
+
+impl Chart for CurveChart<'_> {
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: DrawingArea<DB, Shift>,
+    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+        draw(root, self.axes, self.curves)
+    }
+}
+
+/// Writes the chart to `out`, SVG or PNG by its extension.
+fn render(out: &Path, axes: &Axes, curves: &[Curve]) -> Result<(), String> {
+    write_chart(out, SIZE, &CurveChart { axes, curves })
 }
 
 /// Draws the chart on `root`: axes with their units, bands, lines, `hline`, legend.

@@ -18,7 +18,8 @@ use clap::{Args, ValueEnum};
 use cinder::config::Config;
 use pool::{Job, PoolOptions, Start};
 pub use spec::flatten_table;
-use spec::{Grid, SweepSpec, parse_seeds};
+pub use spec::parse_seeds;
+use spec::{Grid, SweepSpec};
 pub use state::{LOG_FILE, RunState};
 
 /// `cinder sweep` arguments.
