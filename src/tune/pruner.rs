@@ -5,7 +5,8 @@
 //! `halving` is Optuna's `SuccessiveHalvingPruner` (rungs at `min_resource · ηᵏ`
 //! evaluations; at a rung a trial goes on only if it is in the top 1/η of all trials that
 //! reached it). A trial's seeds run one after another, and values are compared seed for seed:
-//! a point is (seed, evaluation).
+//! a point is (seed, evaluation number), as Optuna's step is the report's number (trials whose
+//! rollouts differ in length evaluate a few env steps apart).
 
 use serde::{Deserialize, Serialize};
 
@@ -97,9 +98,9 @@ impl Pruner {
     }
 }
 
-/// Whether two reports are at the same point: same seed, same env steps.
+/// Whether two reports are at the same point: same seed, same evaluation number.
 fn same_point(a: &Report, b: &Report) -> bool {
-    a.seed == b.seed && a.env_steps == b.env_steps
+    a.seed == b.seed && a.eval_index == b.eval_index
 }
 
 /// Successive halving at `now`, if `now` is a rung.
@@ -115,7 +116,7 @@ fn halving_prunes(now: &Report, others: &[TrialReports], min_resource: u32, eta:
     let mut competing: Vec<f64> = others
         .iter()
         .filter_map(|t| {
-            t.reports.iter().find(|r| r.seed == now.seed && r.eval_index == now.eval_index)
+            t.reports.iter().find(|r| same_point(r, now))
         })
         .map(|r| r.value)
         .collect();

@@ -239,8 +239,18 @@ fn create_or_check_study(
         (None, Some(had)) => had.clone(),
         (None, None) => out.join(DATABASE_FILE).display().to_string(),
     };
-    let db = open_storage(&location).map_err(|e| e.to_string())?;
+    let created = !out.exists();
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let db = match open_storage(&location) {
+        Ok(db) => db,
+        Err(e) => {
+            if created {
+                // Nothing is left behind by a study that could not start.
+                let _ = std::fs::remove_dir_all(out);
+            }
+            return Err(e.to_string());
+        }
+    };
     if let Some(given) = storage {
         write_private(&out.join(STORAGE_FILE), &format!("{given}\n"))?;
     }
