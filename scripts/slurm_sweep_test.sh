@@ -4,7 +4,9 @@
 # 2 learning rates x 2 seeds, 6000 steps each) as a job array, submits it with sbatch, waits for it to leave the queue (timeout
 # CINDER_SLURM_SWEEP_TIMEOUT, default 120 s), then runs the same sweep with the local pool and
 # checks that every task completed, that `--status` and `report` read the Slurm sweep, and that
-# every run's eval.csv is byte for byte the local pool's. Stops the cluster through a trap, even
+# every run's eval.csv is byte for byte the local pool's; then emits a tiny tuning study as a job
+# array of 2 workers (`cinder tune --emit slurm`), submits it and checks that both workers
+# completed and the study has its 4 trials. Stops the cluster through a trap, even
 # on failure, unless it was running before (then it is left running). Prints `N passed, M failed`
 # last and exits nonzero if anything failed.
 # The binary is CINDER (default: $CARGO_TARGET_DIR or ./target, release/cinder), copied into the
@@ -95,3 +97,32 @@ while IFS= read -r csv; do
     check "${csv#local/}: the Slurm run equals the local one" cmp -s "$csv" "slurm/${csv#local/}"
 done < <(find local -name eval.csv | sort)
 check "the local sweep has 4 runs" [ "$runs" = 4 ]
+
+# A tuning study as a job array of 2 workers sharing one SQLite study (one node: SQLite's locks
+# hold on a local disk): 4 trials of a tiny A2C CartPole-v1 search.
+tune=(--config "$root/configs/a2c_cartpole.toml" --space agent.lr=loguniform:1e-4:3e-3
+    --space agent.gamma=choice:0.98,0.99 --set eval.every=2000 --set eval.episodes=2
+    --total-steps 6000 --trials 4 --pruner none --out "$work/tune")
+./cinder tune "${tune[@]}" --emit slurm --jobs 2 --time 00:05:00 >/dev/null \
+    || die "cinder tune --emit slurm failed"
+check "the tuning array is 2 worker tasks" grep -qx '#SBATCH --array=0-1' tune/tune.sbatch
+check "--emit slurm made the study (4 trials, none run)" \
+    bash -c "./cinder tune --status tune | grep -q '0 trials (study of 4)'"
+t0=$SECONDS
+job="$(sbatch --parsable tune/tune.sbatch)" || die "sbatch refused tune/tune.sbatch"
+job="${job%%;*}"
+say "submitted tuning job array $job"
+while [ -n "$(squeue -h -j "$job" -o %i 2>/dev/null)" ]; do
+    [ $((SECONDS - t0)) -lt "$timeout" ] || die "tuning job array $job still queued or running after $timeout s"
+    sleep 0.5
+done
+say "tuning job array ran in $((SECONDS - t0)) s"
+records="$(scontrol show job -o "$job")" || die "scontrol show job $job failed"
+for i in 0 1; do
+    rec="$(grep -E "ArrayJobId=$job ArrayTaskId=$i( |$)" <<<"$records" || true)"
+    check "worker task $i completed with exit code 0 (see tune/slurm/worker_$i.out)" \
+        grep -q 'JobState=COMPLETED.* ExitCode=0:0' <<<"$rec"
+done
+check "--status reads the Slurm study as done" \
+    bash -c "./cinder tune --status tune | grep -q '^.*tune: 4 trials (study of 4): 4 complete, 0 pruned, 0 failed'"
+check "the study's best config is written" grep -q '^\[agent\]' tune/best.toml

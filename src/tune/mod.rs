@@ -19,10 +19,10 @@ pub mod trial;
 use std::fmt;
 
 pub use objective::Objective;
+pub use postgres::PostgresStorage;
 pub use pruner::Pruner;
 pub use settings::StudySettings;
 pub use space::{Dist, Param};
-pub use postgres::PostgresStorage;
 pub use sqlite::SqliteStorage;
 pub use storage::{Storage, StorageError};
 pub use study::{BEST_FILE, StudyOptions, best_trial, run_study};

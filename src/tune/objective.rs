@@ -79,7 +79,11 @@ mod tests {
             .iter()
             .enumerate()
             .map(|(i, &r)| EvalRow {
-                point: EvalPoint { env_steps: 1000 * (i as u64 + 1), return_mean: r, return_std: 0.0 },
+                point: EvalPoint {
+                    env_steps: 1000 * (i as u64 + 1),
+                    return_mean: r,
+                    return_std: 0.0,
+                },
                 episodes: 2,
             })
             .collect()

@@ -92,6 +92,8 @@ impl PostgresStorage {
         let mut tx = client.transaction().map_err(&e)?;
         // Any constant: it only serialises the schema's creation between workers.
         tx.execute("SELECT pg_advisory_xact_lock(7151062)", &[]).map_err(&e)?;
+        // Without the server's notice of each table that already exists.
+        tx.batch_execute("SET LOCAL client_min_messages = warning").map_err(&e)?;
         tx.batch_execute(SCHEMA).map_err(&e)?;
         tx.commit().map_err(&e)?;
         Ok(PostgresStorage { client: Mutex::new(client) })

@@ -86,8 +86,7 @@ impl Pruner {
                 }
                 at.sort_by(f64::total_cmp);
                 let n = at.len();
-                let median =
-                    if n % 2 == 1 { at[n / 2] } else { 0.5 * (at[n / 2 - 1] + at[n / 2]) };
+                let median = if n % 2 == 1 { at[n / 2] } else { 0.5 * (at[n / 2 - 1] + at[n / 2]) };
                 let best = own.iter().filter(|r| r.seed == now.seed).map(|r| r.value);
                 best.fold(f64::NEG_INFINITY, f64::max) < median
             }
@@ -115,9 +114,7 @@ fn halving_prunes(now: &Report, others: &[TrialReports], min_resource: u32, eta:
     }
     let mut competing: Vec<f64> = others
         .iter()
-        .filter_map(|t| {
-            t.reports.iter().find(|r| same_point(r, now))
-        })
+        .filter_map(|t| t.reports.iter().find(|r| same_point(r, now)))
         .map(|r| r.value)
         .collect();
     competing.push(now.value);
@@ -170,8 +167,10 @@ mod tests {
         let pruner = Pruner::Halving { min_resource: 1, reduction_factor: 3 };
         // Rung 1 with no one else: the first trial goes on.
         assert!(!pruner.should_prune(&[report(1, -900.0)], &[]));
-        let others: Vec<TrialReports> =
-            [-100.0, -200.0, -300.0, -400.0, -500.0].iter().map(|&v| trial(TrialState::Running, &[v])).collect();
+        let others: Vec<TrialReports> = [-100.0, -200.0, -300.0, -400.0, -500.0]
+            .iter()
+            .map(|&v| trial(TrialState::Running, &[v]))
+            .collect();
         // Six values at rung 1: the top 2 (-100 and the trial's own) go on.
         assert!(!pruner.should_prune(&[report(1, -150.0)], &others));
         assert!(pruner.should_prune(&[report(1, -250.0)], &others));

@@ -68,7 +68,8 @@ fn n_good(n: usize) -> usize {
 /// The indices of the good trials (the best γ(n) complete ones) and of the rest, each in trial
 /// order.
 fn split(history: &[Observation]) -> (Vec<usize>, Vec<usize>) {
-    let mut complete: Vec<usize> = (0..history.len()).filter(|&i| history[i].value.is_some()).collect();
+    let mut complete: Vec<usize> =
+        (0..history.len()).filter(|&i| history[i].value.is_some()).collect();
     let value = |i: usize| history[i].value.unwrap_or(f64::NEG_INFINITY);
     complete.sort_by(|&a, &b| value(b).total_cmp(&value(a)));
     complete.truncate(n_good(history.len()));
@@ -106,17 +107,18 @@ impl Tpe {
             .iter()
             .enumerate()
             .map(|(k, param)| {
-                let values = |idx: &[usize]| -> Vec<f64> { idx.iter().map(|&i| history[i].params[k]).collect() };
+                let values = |idx: &[usize]| -> Vec<f64> {
+                    idx.iter().map(|&i| history[i].params[k]).collect()
+                };
                 let l = Parzen::new(&param.dist, values(&good_idx), self.prior_weight);
                 let g = Parzen::new(&param.dist, values(&bad_idx), self.prior_weight);
                 // Snapped before they are scored: an integer's density is its bin's mass.
                 let candidates: Vec<f64> =
                     (0..self.n_ei_candidates).map(|_| param.dist.snap(l.sample(rng))).collect();
                 let score = |x: f64| l.log_pdf(x) - g.log_pdf(x);
-                let best = candidates
-                    .iter()
-                    .copied()
-                    .max_by(|a, b| score(*a).partial_cmp(&score(*b)).unwrap_or(std::cmp::Ordering::Equal));
+                let best = candidates.iter().copied().max_by(|a, b| {
+                    score(*a).partial_cmp(&score(*b)).unwrap_or(std::cmp::Ordering::Equal)
+                });
                 param.dist.snap(best.unwrap_or_else(|| l.sample(rng)))
             })
             .collect()
@@ -288,7 +290,8 @@ fn normal_cdf(z: f64) -> f64 {
     let t = 1.0 / (1.0 + 0.327_591_1 * x.abs());
     let poly = t
         * (0.254_829_592
-            + t * (-0.284_496_736 + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
+            + t * (-0.284_496_736
+                + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
     let erf = 1.0 - poly * (-x * x).exp();
     0.5 * (1.0 + if x >= 0.0 { erf } else { -erf })
 }
@@ -305,10 +308,7 @@ mod tests {
     }
 
     fn space() -> Vec<Param> {
-        vec![
-            Param::parse("a.x=uniform:-5:10").unwrap(),
-            Param::parse("a.y=uniform:0:15").unwrap(),
-        ]
+        vec![Param::parse("a.x=uniform:-5:10").unwrap(), Param::parse("a.y=uniform:0:15").unwrap()]
     }
 
     /// The best value of a study of `trials` trials seeded `seed`, by TPE or at random.
@@ -335,7 +335,8 @@ mod tests {
         let regret = |v: f64| -v - 0.397_887;
         let (mut tpe, mut random, mut wins) = (Vec::new(), Vec::new(), 0);
         for seed in 0..studies {
-            let (t, r) = (regret(best_of(seed, trials, true)), regret(best_of(seed, trials, false)));
+            let (t, r) =
+                (regret(best_of(seed, trials, true)), regret(best_of(seed, trials, false)));
             wins += usize::from(t < r);
             tpe.push(t);
             random.push(r);

@@ -49,12 +49,10 @@ impl StudySettings {
     /// The first difference from the `recorded` settings of the same study, as
     /// `what: the study has X, this command gives Y`.
     pub fn difference(&self, recorded: &StudySettings) -> Option<String> {
-        let space = |s: &StudySettings| {
-            s.space.iter().map(Param::to_arg).collect::<Vec<_>>().join(" ")
-        };
-        let seeds = |s: &StudySettings| {
-            s.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(",")
-        };
+        let space =
+            |s: &StudySettings| s.space.iter().map(Param::to_arg).collect::<Vec<_>>().join(" ");
+        let seeds =
+            |s: &StudySettings| s.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(",");
         let fields = [
             ("the base config", recorded.base_config.clone(), self.base_config.clone()),
             ("--space", space(recorded), space(self)),

@@ -82,7 +82,9 @@ impl Dist {
         match self {
             // Debug keeps a decimal point or an exponent, so TOML reads a float back.
             Dist::Uniform { .. } => format!("{:?}", self.snap(x)),
-            Dist::LogUniform { low, high } => format!("{:?}", self.snap(x).exp().clamp(*low, *high)),
+            Dist::LogUniform { low, high } => {
+                format!("{:?}", self.snap(x).exp().clamp(*low, *high))
+            }
             Dist::Int { .. } => format!("{}", self.snap(x) as i64),
             Dist::Choice { values } => values[self.snap(x) as usize].clone(),
         }

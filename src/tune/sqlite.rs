@@ -97,8 +97,11 @@ impl Storage for SqliteStorage {
         let e = err("recording the study's settings");
         let tx = conn.transaction().map_err(&e)?;
         for (key, value) in settings_rows(settings)? {
-            tx.execute("INSERT INTO study_settings (key, value) VALUES (?1, ?2)", params![key, value])
-                .map_err(&e)?;
+            tx.execute(
+                "INSERT INTO study_settings (key, value) VALUES (?1, ?2)",
+                params![key, value],
+            )
+            .map_err(&e)?;
         }
         tx.commit().map_err(&e)
     }
@@ -114,9 +117,10 @@ impl Storage for SqliteStorage {
 
     fn set_target(&self, n_trials: u64) -> Result<(), StorageError> {
         self.lock()
-            .execute("INSERT OR REPLACE INTO study_target (id, n_trials) VALUES (0, ?1)", params![
-                n_trials
-            ])
+            .execute(
+                "INSERT OR REPLACE INTO study_target (id, n_trials) VALUES (0, ?1)",
+                params![n_trials],
+            )
             .map(|_| ())
             .map_err(err("recording the study's number of trials"))
     }
@@ -128,7 +132,9 @@ impl Storage for SqliteStorage {
             .prepare("SELECT number, worker, heartbeat FROM trials WHERE state = 'running'")
             .map_err(&e)?;
         let rows = stmt
-            .query_map([], |r| Ok(Running { number: r.get(0)?, worker: r.get(1)?, heartbeat: r.get(2)? }))
+            .query_map([], |r| {
+                Ok(Running { number: r.get(0)?, worker: r.get(1)?, heartbeat: r.get(2)? })
+            })
             .map_err(&e)?;
         rows.collect::<rusqlite::Result<_>>().map_err(&e)
     }
@@ -263,8 +269,8 @@ fn read_all(conn: &Connection) -> rusqlite::Result<Rows> {
         })
     })?;
     let trials = trials.collect::<rusqlite::Result<_>>()?;
-    let mut stmt = conn
-        .prepare("SELECT trial, key, internal, value FROM params ORDER BY trial, position")?;
+    let mut stmt =
+        conn.prepare("SELECT trial, key, internal, value FROM params ORDER BY trial, position")?;
     let params = stmt.query_map([], |r| {
         Ok((r.get(0)?, ParamValue { key: r.get(1)?, internal: r.get(2)?, value: r.get(3)? }))
     })?;
@@ -274,8 +280,12 @@ fn read_all(conn: &Connection) -> rusqlite::Result<Rows> {
          ORDER BY trial, rowid",
     )?;
     let reports = stmt.query_map([], |r| {
-        let report =
-            Report { seed: r.get(1)?, eval_index: r.get(2)?, env_steps: r.get(3)?, value: r.get(4)? };
+        let report = Report {
+            seed: r.get(1)?,
+            eval_index: r.get(2)?,
+            env_steps: r.get(3)?,
+            value: r.get(4)?,
+        };
         Ok((r.get(0)?, report))
     })?;
     Ok((trials, params, reports.collect::<rusqlite::Result<_>>()?))
@@ -325,7 +335,12 @@ mod tests {
         db.set_params(0, std::slice::from_ref(&p)).unwrap();
         let r = Report { seed: 1, eval_index: 1, env_steps: 1024, value: -900.5 };
         db.report(0, &r).unwrap();
-        let end = TrialEnd { state: TrialState::Complete, value: Some(-900.5), error: None, interrupted: false };
+        let end = TrialEnd {
+            state: TrialState::Complete,
+            value: Some(-900.5),
+            error: None,
+            interrupted: false,
+        };
         db.finish(0, &end).unwrap();
         drop(db);
         // Reopened: the same study; the trial left running counts until marked interrupted.
@@ -341,9 +356,12 @@ mod tests {
         assert_eq!(trials[0].worker, "w0");
         assert!(trials[0].finished_at.is_some());
         assert_eq!((trials[1].state, trials[1].interrupted), (TrialState::Failed, true));
-        assert_eq!(db.claim_trial(2, "w0", 200.0).unwrap(), Some(2), "the interrupted one is replaced");
-        let mode: String =
-            db.lock().query_row("PRAGMA journal_mode", [], |r| r.get(0)).unwrap();
+        assert_eq!(
+            db.claim_trial(2, "w0", 200.0).unwrap(),
+            Some(2),
+            "the interrupted one is replaced"
+        );
+        let mode: String = db.lock().query_row("PRAGMA journal_mode", [], |r| r.get(0)).unwrap();
         assert_eq!(mode, "wal");
         std::fs::remove_dir_all(&dir).unwrap();
     }

@@ -91,7 +91,9 @@ pub struct Running {
 }
 
 /// The settings as the rows of a key/value table (each value JSON), as both databases keep them.
-pub(super) fn settings_rows(settings: &StudySettings) -> Result<Vec<(String, String)>, StorageError> {
+pub(super) fn settings_rows(
+    settings: &StudySettings,
+) -> Result<Vec<(String, String)>, StorageError> {
     match serde_json::to_value(settings) {
         Ok(serde_json::Value::Object(object)) => {
             Ok(object.into_iter().map(|(k, v)| (k, v.to_string())).collect())
@@ -125,7 +127,8 @@ pub(super) fn assemble(
     params: Vec<(u64, ParamValue)>,
     reports: Vec<(u64, Report)>,
 ) {
-    let index = |trials: &[Trial], number: u64| trials.binary_search_by_key(&number, |t| t.number).ok();
+    let index =
+        |trials: &[Trial], number: u64| trials.binary_search_by_key(&number, |t| t.number).ok();
     for (number, p) in params {
         if let Some(i) = index(trials, number) {
             trials[i].params.push(p);

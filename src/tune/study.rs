@@ -101,7 +101,9 @@ fn reap_lost_trials(storage: &dyn Storage, stale_after: Duration) -> Result<usiz
     let lost: Vec<u64> = storage
         .running()?
         .into_iter()
-        .filter(|r| worker_is_dead(&r.worker, &host) || now - r.heartbeat > stale_after.as_secs_f64())
+        .filter(|r| {
+            worker_is_dead(&r.worker, &host) || now - r.heartbeat > stale_after.as_secs_f64()
+        })
         .map(|r| r.number)
         .collect();
     if lost.is_empty() {
@@ -258,7 +260,12 @@ fn run_trial(ctx: &Ctx<'_>, number: u64) -> Result<TrialEnd, TuneError> {
         match result {
             Ok(_) => dirs.push(dir),
             Err(TrainError::Stopped { .. }) if pruned => {
-                return Ok(TrialEnd { state: TrialState::Pruned, value: None, error: None, interrupted: false });
+                return Ok(TrialEnd {
+                    state: TrialState::Pruned,
+                    value: None,
+                    error: None,
+                    interrupted: false,
+                });
             }
             Err(TrainError::Stopped { reason: StopReason::Requested, .. }) => {
                 return Ok(failed("interrupted: a stop was requested".into(), true));
@@ -268,7 +275,12 @@ fn run_trial(ctx: &Ctx<'_>, number: u64) -> Result<TrialEnd, TuneError> {
     }
     let paths: Vec<&Path> = dirs.iter().map(PathBuf::as_path).collect();
     let value = ctx.settings.objective.of_runs(&paths).map_err(TuneError)?;
-    Ok(TrialEnd { state: TrialState::Complete, value: Some(value), error: None, interrupted: false })
+    Ok(TrialEnd {
+        state: TrialState::Complete,
+        value: Some(value),
+        error: None,
+        interrupted: false,
+    })
 }
 
 /// The observer of a trial's run: reports each evaluation and asks the pruner.
@@ -331,7 +343,8 @@ pub fn write_best(
 ) -> Result<(), TuneError> {
     let trials = storage.trials()?;
     let Some(best) = best_trial(&trials) else { return Ok(()) };
-    let overrides: Vec<String> = best.params.iter().map(|p| format!("{}={}", p.key, p.value)).collect();
+    let overrides: Vec<String> =
+        best.params.iter().map(|p| format!("{}={}", p.key, p.value)).collect();
     let config = settings.trial_config(&overrides, settings.seeds[0]).map_err(TuneError)?;
     let header = format!(
         "# The best trial of this study: trial {} ({} {:.4}), {}.\n",

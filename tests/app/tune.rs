@@ -99,7 +99,11 @@ fn wait_for_complete(dir: &Path, n: usize) {
                 return;
             }
         }
-        assert!(t0.elapsed() < Duration::from_secs(120), "no {n} complete trials in {}", dir.display());
+        assert!(
+            t0.elapsed() < Duration::from_secs(120),
+            "no {n} complete trials in {}",
+            dir.display()
+        );
         std::thread::sleep(Duration::from_millis(100));
     }
 }
@@ -116,7 +120,10 @@ fn steps_trained(status: &str) -> u64 {
 }
 
 fn finished(status: &str) -> usize {
-    trial_lines(status).iter().filter(|l| l.contains(" complete ") || l.contains(" pruned ")).count()
+    trial_lines(status)
+        .iter()
+        .filter(|l| l.contains(" complete ") || l.contains(" pruned "))
+        .count()
 }
 
 #[test]
@@ -209,7 +216,8 @@ fn a_second_process_joins_with_worker() {
 /// How many processes ran the study's trials: the distinct pids of the trials' workers
 /// (`host:pid:thread`), read through the library.
 fn processes_that_ran_trials(dir: &Path) -> usize {
-    let storage = cinder::tune::open_storage(&dir.join("study.sqlite").display().to_string()).unwrap();
+    let storage =
+        cinder::tune::open_storage(&dir.join("study.sqlite").display().to_string()).unwrap();
     let trials = storage.trials().unwrap();
     let pids: std::collections::BTreeSet<String> =
         trials.iter().map(|t| t.worker.split(':').nth(1).unwrap().to_string()).collect();
@@ -239,7 +247,8 @@ fn sigkill_loses_only_the_trial_in_flight_and_sigint_stops_cleanly() {
     for line in &complete {
         assert!(after.contains(line), "{line} lost:\n{text}");
     }
-    let counts = format!("4 complete, 0 pruned, {in_flight} failed ({in_flight} of them interrupted)");
+    let counts =
+        format!("4 complete, 0 pruned, {in_flight} failed ({in_flight} of them interrupted)");
     assert!(text.contains(&counts), "{text}");
     let lost = after.iter().filter(|l| l.contains("[interrupted: its worker is gone]")).count();
     assert_eq!(lost, in_flight, "{text}");
@@ -276,7 +285,15 @@ fn bad_input_fails_in_one_line_before_anything_starts() {
         (&["--space", "agent.lr=uniform:1e-4:1e-3", "--objective", "mean"], "final, auc, best"),
         (&["--space", "agent.lr=uniform:1e-4:1e-3", "--pruner", "x"], "none, median, halving"),
         (&["--space", "agent.lr=uniform:0:1e-3"], "agent.lr = 0.0 is not allowed"),
-        (&["--space", "agent.lr=uniform:1e-4:1e-3", "--storage", "postgres://nobody@127.0.0.1:1/x"], "cannot connect"),
+        (
+            &[
+                "--space",
+                "agent.lr=uniform:1e-4:1e-3",
+                "--storage",
+                "postgres://nobody@127.0.0.1:1/x",
+            ],
+            "cannot connect",
+        ),
         (&[], "at least one --space"),
     ];
     for (extra, want) in cases {

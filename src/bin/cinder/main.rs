@@ -25,6 +25,16 @@ use clap::{CommandFactory, Parser};
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 fn main() -> ExitCode {
+    // Output piped into `head` or `grep -q` ends quietly when the reader closes the pipe, as
+    // other command-line tools do, rather than with a panic at the next print.
+    // SAFETY: SIG_DFL is always a valid disposition, set before any other thread starts.
+    #[cfg(unix)]
+    let _ = unsafe {
+        nix::sys::signal::signal(
+            nix::sys::signal::Signal::SIGPIPE,
+            nix::sys::signal::SigHandler::SigDfl,
+        )
+    };
     tracing_subscriber::fmt()
         .with_env_filter(
             tracing_subscriber::EnvFilter::try_from_default_env()

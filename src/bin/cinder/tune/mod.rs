@@ -113,7 +113,10 @@ pub fn run(args: TuneArgs) -> Result<(), String> {
         return print_status(dir);
     }
     if !(args.stale_after.is_finite() && args.stale_after > 0.0) {
-        return Err(format!("--stale-after {}: must be a positive number of seconds", args.stale_after));
+        return Err(format!(
+            "--stale-after {}: must be a positive number of seconds",
+            args.stale_after
+        ));
     }
     let (out, storage, settings, threads, n_trials) = match &args.worker {
         Some(dir) => {
@@ -125,7 +128,10 @@ pub fn run(args: TuneArgs) -> Result<(), String> {
             let n_trials = match args.trials {
                 Some(n) => n,
                 None => storage.target().map_err(|e| e.to_string())?.ok_or_else(|| {
-                    format!("{}: the study records no number of trials; give --trials N", dir.display())
+                    format!(
+                        "{}: the study records no number of trials; give --trials N",
+                        dir.display()
+                    )
                 })?,
             };
             let threads = settings.trial_config(&[], settings.seeds[0])?.env.resolved_threads();
@@ -197,7 +203,8 @@ fn settings_from_args(args: &TuneArgs) -> Result<(StudySettings, usize), String>
 fn storage_location(dir: &Path) -> Result<Option<String>, String> {
     let file = dir.join(STORAGE_FILE);
     if file.is_file() {
-        let text = std::fs::read_to_string(&file).map_err(|e| format!("{}: {e}", file.display()))?;
+        let text =
+            std::fs::read_to_string(&file).map_err(|e| format!("{}: {e}", file.display()))?;
         return Ok(Some(text.trim().to_string()));
     }
     let db = dir.join(DATABASE_FILE);
@@ -278,7 +285,13 @@ fn write_private(path: &Path, text: &str) -> Result<(), String> {
 }
 
 /// Writes `out/tune.sbatch`: a job array of `workers` tasks, each `cinder tune --worker DIR`.
-fn emit_slurm(out: &Path, workers: usize, cpus: usize, time: &str, stale_after: f64) -> Result<(), String> {
+fn emit_slurm(
+    out: &Path,
+    workers: usize,
+    cpus: usize,
+    time: &str,
+    stale_after: f64,
+) -> Result<(), String> {
     let out = std::path::absolute(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let exe = std::env::current_exe().map_err(|e| format!("finding the cinder binary: {e}"))?;
     let logs = out.join("slurm");
@@ -388,5 +401,11 @@ fn trial_line(t: &Trial) -> String {
         format!("  (last eval {:.2} at {} env steps, seed {})", r.value, r.env_steps, r.seed)
     });
     let error = t.error.as_ref().map_or(String::new(), |e| format!("  [{e}]"));
-    format!("trial {:<4} {:<9} {:>12}  {}{last}{error}", t.number, t.state.name(), value, params_text(t))
+    format!(
+        "trial {:<4} {:<9} {:>12}  {}{last}{error}",
+        t.number,
+        t.state.name(),
+        value,
+        params_text(t)
+    )
 }

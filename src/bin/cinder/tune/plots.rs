@@ -19,7 +19,12 @@ pub const PARAMS: &str = "params";
 
 /// Writes `DIR/history.{svg,png}` and `DIR/params.{svg,png}`; nothing before a trial has
 /// a value.
-pub fn write_plots(dir: &Path, space: &[Param], trials: &[Trial], objective: &str) -> Result<(), String> {
+pub fn write_plots(
+    dir: &Path,
+    space: &[Param],
+    trials: &[Trial],
+    objective: &str,
+) -> Result<(), String> {
     let points = Points::of(trials);
     if points.complete.is_empty() && points.pruned.is_empty() {
         return Ok(());
@@ -110,7 +115,9 @@ impl Chart for History<'_> {
             .label("pruned (its last evaluation)")
             .legend(|(x, y)| Cross::new((x + 12, y), 4, GREY));
         chart
-            .draw_series(p.complete.iter().map(|&(i, v)| Circle::new((number(i), v), 4, blue.filled())))?
+            .draw_series(
+                p.complete.iter().map(|&(i, v)| Circle::new((number(i), v), 4, blue.filled())),
+            )?
             .label("complete")
             .legend(move |(x, y)| Circle::new((x + 12, y), 4, blue.filled()));
         let mut best = f64::NEG_INFINITY;
