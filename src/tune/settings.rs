@@ -61,6 +61,11 @@ impl StudySettings {
             ("--objective", recorded.objective.name().into(), self.objective.name().into()),
             ("--pruner", recorded.pruner.name().into(), self.pruner.name().into()),
             ("--sampler-seed", recorded.sampler_seed.to_string(), self.sampler_seed.to_string()),
+            (
+                "--startup-trials",
+                recorded.n_startup_trials.to_string(),
+                self.n_startup_trials.to_string(),
+            ),
         ];
         fields.into_iter().find(|(_, a, b)| a != b).map(|(what, a, b)| {
             if what == "the base config" {

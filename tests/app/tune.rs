@@ -156,6 +156,12 @@ fn a_tiny_study_runs_continues_and_reports_its_best() {
     assert_eq!(finished(&text), 6, "{text}");
     assert!(!dir.join("trial_6").exists(), "a 7th trial ran");
     assert!(status(&dir).contains("6 trials (study of 6):"));
+    // Another study in the same folder is refused, naming the difference.
+    let mut other = tune_args(&dir, "6");
+    other.extend(["--startup-trials".to_string(), "3".to_string()]);
+    let out = cinder(&other.iter().map(String::as_str).collect::<Vec<_>>());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("--startup-trials: the study has 10, this command gives 3"), "{stderr}");
     for plot in ["history.svg", "history.png", "params.svg", "params.png"] {
         let bytes = std::fs::metadata(dir.join(plot)).map(|m| m.len()).unwrap_or(0);
         assert!(bytes > 1000, "{plot}: {bytes} bytes");

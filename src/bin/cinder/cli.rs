@@ -42,7 +42,8 @@ enum Command {
     Plot(PlotArgs),
     /// Train many runs (grid points × seeds) at once, locally or as a Slurm job array.
     Sweep(crate::sweep::SweepArgs),
-    /// Search hyper-parameters: TPE sampling, pruning, a study database (SQLite).
+    /// Search hyper-parameters: TPE sampling, pruning, a study database (SQLite or PostgreSQL)
+    /// shared by workers, locally or on Slurm.
     Tune(crate::tune::TuneArgs),
     /// Write a checkpoint's deterministic policy as an ONNX model.
     Export(ExportArgs),
