@@ -161,7 +161,10 @@ fn a_tiny_study_runs_continues_and_reports_its_best() {
     other.extend(["--startup-trials".to_string(), "3".to_string()]);
     let out = cinder(&other.iter().map(String::as_str).collect::<Vec<_>>());
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("--startup-trials: the study has 10, this command gives 3"), "{stderr}");
+    assert!(
+        stderr.contains("--startup-trials: the study has 10, this command gives 3"),
+        "{stderr}"
+    );
     for plot in ["history.svg", "history.png", "params.svg", "params.png"] {
         let bytes = std::fs::metadata(dir.join(plot)).map(|m| m.len()).unwrap_or(0);
         assert!(bytes > 1000, "{plot}: {bytes} bytes");
