@@ -1,6 +1,6 @@
 //! The library through its public API, as another crate uses it: training, its observers,
 //! checkpoints, run directories, evaluation, configs, learning on Pendulum-v1, the Pendulum
-//! yardstick, and the shape of the source.
+//! yardstick, the hyper-parameter sampler, and the shape of the source.
 
 #[path = "../support.rs"]
 mod support;
@@ -17,4 +17,6 @@ mod masks;
 mod multi_discrete;
 mod observer;
 mod run_dir;
+#[cfg(feature = "tune")]
+mod tune;
 mod yardstick;
