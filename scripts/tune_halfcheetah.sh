@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
-# The tuning study of docs/results.md: PPO on HalfCheetah-v4, 20 trials of 200k env steps
+# The tuning study of docs/results.md: PPO on HalfCheetah-v4, 40 trials of 200k env steps
 # (seed 0, 2 at a time, median pruning) over eleven keys with rl-zoo's ranges
 # (rl-baselines3-zoo, hyperparams_opt.py, sample_ppo_params), then the best trial's config
 # and the shipped configs/ppo_halfcheetah.toml each trained for 1M steps on 5 fresh seeds
 # (100-104), then their report with IQM intervals and the probability of improvement, and the
 # study's plots copied into docs/tune/. Resumable: run it again after an interruption (the
-# study continues to its 20 trials; finished validation runs are kept).
+# study continues to its 40 trials; finished validation runs are kept).
 #
 #   scripts/tune_halfcheetah.sh
 set -euo pipefail
@@ -25,7 +25,7 @@ out=runs/tune-halfcheetah
     --space 'nn.activation=choice:"tanh","relu"' \
     --space nn.log_std_init=uniform:-2:0 \
     --set eval.every=25000 --set eval.episodes=5 --startup-trials 6 \
-    --total-steps 200000 --seeds 0 --trials 20 --jobs 2 --pruner median --objective final \
+    --total-steps 200000 --seeds 0 --trials 40 --jobs 2 --pruner median --objective final \
     --out "$out"
 # 1M steps on fresh seeds: the best trial's config (its header names the trial) against the
 # shipped one, with the shipped evaluation (every 50k steps, 20 episodes).

@@ -4,7 +4,41 @@
 //! keeps everything in a database behind the [`storage::Storage`] trait ([`sqlite`] on one
 //! machine, [`postgres`] for workers on several); [`study`] runs it with several workers, in
 //! one process or many.
-
+//!
+//! A study from Rust, as `cinder tune` runs it (`no_run`: it trains 20 trials):
+//!
+//! ```no_run
+//! use std::path::Path;
+//! use cinder::tune::{Objective, Pruner, StudyOptions, StudySettings, open_storage, run_study, space};
+//!
+//! let base = std::fs::read_to_string("configs/ppo_pendulum.toml")?;
+//! let args = ["agent.lr=loguniform:1e-4:3e-3".to_string()];
+//! let space = space::parse_space(&args, &[])?;
+//! space::validate_space(&base, "configs/ppo_pendulum.toml", &[], &space)?;
+//! let settings = StudySettings {
+//!     cinder_version: env!("CARGO_PKG_VERSION").into(),
+//!     base_config_path: "configs/ppo_pendulum.toml".into(),
+//!     base_config: base,
+//!     space,
+//!     seeds: vec![0, 1],
+//!     total_steps: 40_000,
+//!     objective: Objective::Final,
+//!     pruner: Pruner::parse("median")?,
+//!     sampler_seed: 0,
+//!     n_startup_trials: 10,
+//! };
+//! let dir = Path::new("runs/tune-from-rust");
+//! std::fs::create_dir_all(dir)?;
+//! let storage = open_storage("runs/tune-from-rust/study.sqlite")?;
+//! if storage.settings()?.is_none() {
+//!     storage.create_study(&settings)?;
+//! }
+//! let options = StudyOptions { n_trials: 20, jobs: 2, ..StudyOptions::default() };
+//! run_study(dir, storage.as_ref(), &settings, &options)?;
+//! let trials = storage.trials()?;
+//! println!("best: {:?}", cinder::tune::best_trial(&trials).map(|t| &t.params));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 pub mod objective;
 pub mod postgres;
 pub mod pruner;
