@@ -37,9 +37,14 @@ die() {
 [ "$(id -u)" = 0 ] || die "run as root: the server runs as the postgres user, made by the package"
 [ -x "$bin" ] || die "no cinder binary at $bin (run cargo build --release, or set CINDER)"
 if ! ls /usr/lib/postgresql/*/bin/initdb >/dev/null 2>&1; then
-    say "installing Debian's postgresql"
-    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq postgresql >/dev/null \
-        || die "apt-get install postgresql failed"
+    say "installing Debian's postgresql with apt-get"
+    log="$(mktemp /tmp/cinder-postgres-apt.XXXXXX.log)"
+    if ! command -v apt-get >/dev/null 2>&1 || ! apt-get update -q >"$log" 2>&1 \
+        || ! DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends \
+            postgresql >>"$log" 2>&1; then
+        tail -n 5 "$log" >&2 2>/dev/null || true
+        die "cannot install postgresql with apt-get (see $log); install it by hand (Debian/Ubuntu: apt-get install postgresql)"
+    fi
 fi
 pgbin="$(dirname "$(ls /usr/lib/postgresql/*/bin/initdb | sort -V | tail -n1)")"
 id postgres >/dev/null 2>&1 || die "no postgres user (the postgresql package makes it)"

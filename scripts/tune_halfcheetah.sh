@@ -29,7 +29,7 @@ out=runs/tune-halfcheetah
     --out "$out"
 # 1M steps on fresh seeds: the best trial's config (its header names the trial) against the
 # shipped one, with the shipped evaluation (every 50k steps, 20 episodes).
-"$cinder" sweep --config "$out/best.toml" --set train.total_steps=1000000 \
+"$cinder" sweep --config "$out/best.toml" --total-steps 1000000 \
     --set eval.every=50000 --set eval.episodes=20 --seeds 100-104 --jobs 2 --out "$out/validate/tuned"
 "$cinder" sweep --config configs/ppo_halfcheetah.toml --seeds 100-104 --jobs 2 \
     --out "$out/validate/shipped"
