@@ -126,3 +126,5 @@ best_lr="$(psql_at "SELECT p.value FROM trials t JOIN params p ON p.trial = t.nu
     WHERE p.key = 'agent.lr' ORDER BY t.value DESC NULLS LAST LIMIT 1")"
 check "best.toml holds the best trial's learning rate" grep -qx "lr = $best_lr" study/best.toml
 check "the plots are written" [ -s study/history.svg ] && [ -s study/params.png ]
+check "--status --storage reads the study without its folder" \
+    bash -c "./cinder tune --status elsewhere --storage '$url' | grep -q '(study of 6): 6 complete'"

@@ -69,7 +69,8 @@ pub struct TuneArgs {
     out: Option<PathBuf>,
     /// The study database: `postgres://USER@HOST:PORT/DATABASE` (one study per database; for
     /// workers on several machines) or an SQLite file [default: DIR/study.sqlite]. Recorded in
-    /// DIR/storage, where --worker and --status find it.
+    /// DIR/storage, where --worker and --status find it; give it to them on a machine without
+    /// that file.
     #[arg(long, value_name = "URL")]
     storage: Option<String>,
     /// Join the study in DIR as one more worker process (on this machine or another that sees
@@ -110,7 +111,7 @@ const INTERRUPTED_EXIT: i32 = 130;
 /// Runs `cinder tune`; the error is one line for the user.
 pub fn run(args: TuneArgs) -> Result<(), String> {
     if let Some(dir) = &args.status {
-        return print_status(dir);
+        return print_status(dir, args.storage.as_deref());
     }
     if !(args.stale_after.is_finite() && args.stale_after > 0.0) {
         return Err(format!(
@@ -120,7 +121,7 @@ pub fn run(args: TuneArgs) -> Result<(), String> {
     }
     let (out, storage, settings, threads, n_trials) = match &args.worker {
         Some(dir) => {
-            let storage = open_study_storage(dir)?;
+            let storage = open_study_storage(dir, args.storage.as_deref())?;
             let settings = storage
                 .settings()
                 .map_err(|e| e.to_string())?
@@ -160,7 +161,7 @@ pub fn run(args: TuneArgs) -> Result<(), String> {
         ..StudyOptions::default()
     };
     run_study(&out, storage.as_ref(), &settings, &options).map_err(|e| e.to_string())?;
-    print_status(&out)?;
+    print_status(&out, args.storage.as_deref())?;
     if stop.load(Ordering::Relaxed) {
         let again: Vec<String> = std::env::args().skip(1).collect();
         println!("stopped; continue with `cinder {}`", again.join(" "));
@@ -211,11 +212,18 @@ fn storage_location(dir: &Path) -> Result<Option<String>, String> {
     Ok(db.is_file().then(|| db.display().to_string()))
 }
 
-/// Opens the database of the study in `dir`.
-fn open_study_storage(dir: &Path) -> Result<Box<dyn Storage>, String> {
-    let location = storage_location(dir)?.ok_or_else(|| {
-        format!("{}: no study here (no {DATABASE_FILE}, no {STORAGE_FILE})", dir.display())
-    })?;
+/// Opens the database of the study in `dir`: at `storage` if given (a worker or `--status` on
+/// a machine without the study folder's `storage` file), else where the folder says.
+fn open_study_storage(dir: &Path, storage: Option<&str>) -> Result<Box<dyn Storage>, String> {
+    let location = match storage {
+        Some(url) => url.to_string(),
+        None => storage_location(dir)?.ok_or_else(|| {
+            format!(
+                "{}: no study here (no {DATABASE_FILE}, no {STORAGE_FILE}; give --storage URL)",
+                dir.display()
+            )
+        })?,
+    };
     open_storage(&location).map_err(|e| e.to_string())
 }
 
@@ -346,8 +354,8 @@ fn stop_on_signals() -> Result<Arc<AtomicBool>, String> {
 }
 
 /// `--status`: one line per trial, the counts and the best trial; writes the plots.
-fn print_status(dir: &Path) -> Result<(), String> {
-    let storage = open_study_storage(dir)?;
+fn print_status(dir: &Path, storage: Option<&str>) -> Result<(), String> {
+    let storage = open_study_storage(dir, storage)?;
     let settings = storage.settings().map_err(|e| e.to_string())?.ok_or("an empty study")?;
     let trials = storage.trials().map_err(|e| e.to_string())?;
     for t in &trials {

@@ -29,6 +29,7 @@ pub fn write_plots(
     if points.complete.is_empty() && points.pruned.is_empty() {
         return Ok(());
     }
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let history = History { points: &points, objective };
     let panels = ParamPanels { points: &points, space, trials, objective };
     let rows = space.len().div_ceil(2) as u32;
