@@ -33,8 +33,10 @@ out=runs/tune-halfcheetah
     --set eval.every=50000 --set eval.episodes=20 --seeds 100-104 --jobs 2 --out "$out/validate/tuned"
 "$cinder" sweep --config configs/ppo_halfcheetah.toml --seeds 100-104 --jobs 2 \
     --out "$out/validate/shipped"
-"$cinder" report "$out/validate" --group-by nn.activation
+"$cinder" report "$out/validate" --group-by agent.n_steps \
+    --compare agent.n_steps=512 agent.n_steps=2048
 mkdir -p docs/tune
 cp "$out/history.svg" "$out/params.svg" docs/tune/
-"$cinder" plot --group "tuned=$out/validate/tuned" --group "shipped=$out/validate/shipped" \
+"$cinder" plot --group "tuned=$out/validate/tuned/base" --group "shipped=$out/validate/shipped/base" \
+    --title "HalfCheetah-v4: tuned against shipped PPO, seeds 100-104" --target 5819 \
     --out docs/tune/halfcheetah_validation.svg
