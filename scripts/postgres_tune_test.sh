@@ -15,24 +15,9 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(dirname "$here")"
 bin="${CINDER:-${CARGO_TARGET_DIR:-$root/target}/release/cinder}"
-passed=0 failed=0
-
-say() { echo "postgres_tune_test: $*" >&2; }
-check() { # check DESCRIPTION COMMAND...: runs COMMAND, counts and reports the result
-    local what=$1
-    shift
-    if "$@"; then
-        passed=$((passed + 1))
-    else
-        failed=$((failed + 1))
-        say "FAILED: $what"
-    fi
-}
-die() {
-    say "FAILED: $*"
-    failed=$((failed + 1))
-    exit 1
-}
+test_name=postgres_tune_test
+# shellcheck source=scripts/test_checks.sh
+source "$here/test_checks.sh"
 
 [ "$(id -u)" = 0 ] || die "run as root: the server runs as the postgres user, made by the package"
 [ -x "$bin" ] || die "no cinder binary at $bin (run cargo build --release, or set CINDER)"

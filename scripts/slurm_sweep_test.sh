@@ -19,24 +19,9 @@ root="$(dirname "$here")"
 cluster="$here/slurm_cluster.sh"
 timeout="${CINDER_SLURM_SWEEP_TIMEOUT:-120}"
 bin="${CINDER:-${CARGO_TARGET_DIR:-$root/target}/release/cinder}"
-passed=0 failed=0
-
-say() { echo "slurm_sweep_test: $*" >&2; }
-check() { # check DESCRIPTION COMMAND...: runs COMMAND, counts and reports the result
-    local what=$1
-    shift
-    if "$@"; then
-        passed=$((passed + 1))
-    else
-        failed=$((failed + 1))
-        say "FAILED: $what"
-    fi
-}
-die() {
-    say "FAILED: $*"
-    failed=$((failed + 1))
-    exit 1
-}
+test_name=slurm_sweep_test
+# shellcheck source=scripts/test_checks.sh
+source "$here/test_checks.sh"
 
 [ -x "$bin" ] || die "no cinder binary at $bin (run cargo build --release, or set CINDER)"
 was_running=0
@@ -54,6 +39,27 @@ cleanup() {
 trap cleanup EXIT
 trap 'exit 130' INT TERM
 
+# run_array SCRIPT TASKS OUTPUT_PREFIX: submits the job array SCRIPT, waits (up to $timeout s)
+# for it to leave the queue, and checks that each of its TASKS tasks completed with exit code 0
+# (its output in OUTPUT_PREFIX_<i>.out).
+run_array() {
+    local script=$1 tasks=$2 output=$3 t0=$SECONDS job records rec i
+    job="$(sbatch --parsable "$script")" || die "sbatch refused $script"
+    job="${job%%;*}"
+    say "submitted job array $job ($script)"
+    while [ -n "$(squeue -h -j "$job" -o %i 2>/dev/null)" ]; do
+        [ $((SECONDS - t0)) -lt "$timeout" ] || die "job array $job still queued or running after $timeout s"
+        sleep 0.5
+    done
+    say "job array $job ran in $((SECONDS - t0)) s"
+    records="$(scontrol show job -o "$job")" || die "scontrol show job $job failed"
+    for ((i = 0; i < tasks; i++)); do
+        rec="$(grep -E "ArrayJobId=$job ArrayTaskId=$i( |$)" <<<"$records" || true)"
+        check "$script: task $i completed with exit code 0 (see ${output}_$i.out)" \
+            grep -q 'JobState=COMPLETED.* ExitCode=0:0' <<<"$rec"
+    done
+}
+
 conf_line="$(bash "$cluster" start)" || die "the cluster did not start (see above)"
 case "$conf_line" in
     "export SLURM_CONF="*) export SLURM_CONF="${conf_line#export SLURM_CONF=}" ;;
@@ -70,22 +76,7 @@ spec=(--config "$root/configs/a2c_cartpole.toml" --grid agent.lr=1e-3,3e-4 --see
 ./cinder sweep "${spec[@]}" --out "$work/slurm" --emit slurm --time 00:05:00 >/dev/null \
     || die "cinder sweep --emit slurm failed"
 check "the array is 4 tasks, 2 at once" grep -qx '#SBATCH --array=0-3%2' slurm/sweep.sbatch
-t0=$SECONDS
-job="$(sbatch --parsable slurm/sweep.sbatch)" || die "sbatch refused slurm/sweep.sbatch"
-job="${job%%;*}"
-say "submitted job array $job"
-while [ -n "$(squeue -h -j "$job" -o %i 2>/dev/null)" ]; do
-    [ $((SECONDS - t0)) -lt "$timeout" ] || die "job array $job still queued or running after $timeout s"
-    sleep 0.5
-done
-say "job array ran in $((SECONDS - t0)) s"
-
-records="$(scontrol show job -o "$job")" || die "scontrol show job $job failed"
-for i in 0 1 2 3; do
-    rec="$(grep -E "ArrayJobId=$job ArrayTaskId=$i( |$)" <<<"$records" || true)"
-    check "task $i completed with exit code 0 (see slurm/slurm/task_$i.out)" \
-        grep -q 'JobState=COMPLETED.* ExitCode=0:0' <<<"$rec"
-done
+run_array slurm/sweep.sbatch 4 slurm/slurm/task
 check "--status reads the Slurm sweep as done" \
     bash -c "./cinder sweep --status slurm | tail -n1 | grep -qx '4 runs: 4 done'"
 check "report reads the Slurm sweep" bash -c "./cinder report slurm | grep -q '^| a2c | CartPole-v1 | 0.0003 | 2 |'"
@@ -108,21 +99,7 @@ tune=(--config "$root/configs/a2c_cartpole.toml" --space agent.lr=loguniform:1e-
 check "the tuning array is 2 worker tasks" grep -qx '#SBATCH --array=0-1' tune/tune.sbatch
 check "--emit slurm made the study (4 trials, none run)" \
     bash -c "./cinder tune --status tune | grep -q '0 trials (study of 4)'"
-t0=$SECONDS
-job="$(sbatch --parsable tune/tune.sbatch)" || die "sbatch refused tune/tune.sbatch"
-job="${job%%;*}"
-say "submitted tuning job array $job"
-while [ -n "$(squeue -h -j "$job" -o %i 2>/dev/null)" ]; do
-    [ $((SECONDS - t0)) -lt "$timeout" ] || die "tuning job array $job still queued or running after $timeout s"
-    sleep 0.5
-done
-say "tuning job array ran in $((SECONDS - t0)) s"
-records="$(scontrol show job -o "$job")" || die "scontrol show job $job failed"
-for i in 0 1; do
-    rec="$(grep -E "ArrayJobId=$job ArrayTaskId=$i( |$)" <<<"$records" || true)"
-    check "worker task $i completed with exit code 0 (see tune/slurm/worker_$i.out)" \
-        grep -q 'JobState=COMPLETED.* ExitCode=0:0' <<<"$rec"
-done
+run_array tune/tune.sbatch 2 tune/slurm/worker
 check "--status reads the Slurm study as done" \
     bash -c "./cinder tune --status tune | grep -q '^.*tune: 4 trials (study of 4): 4 complete, 0 pruned, 0 failed'"
 check "the study's best config is written" grep -q '^\[agent\]' tune/best.toml

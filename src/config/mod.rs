@@ -280,3 +280,25 @@ fn apply_override(table: &mut toml::Table, arg: &str) -> Result<(), ConfigError>
     section_table.insert(field.to_string(), value);
     Ok(())
 }
+
+/// A comma-separated list of override values (a sweep's `--grid`, a study's `choice:`), each
+/// trimmed: commas inside brackets, braces or quotes belong to the value (`[64,64],[256,256]`).
+pub fn split_values(list: &str) -> Vec<String> {
+    let (mut pieces, mut current, mut depth, mut quote) = (Vec::new(), String::new(), 0i32, None);
+    for c in list.chars() {
+        match (c, quote) {
+            ('"' | '\'', None) => quote = Some(c),
+            (q, Some(open)) if q == open => quote = None,
+            ('[' | '{', None) => depth += 1,
+            (']' | '}', None) => depth -= 1,
+            (',', None) if depth == 0 => {
+                pieces.push(std::mem::take(&mut current).trim().to_string());
+                continue;
+            }
+            _ => {}
+        }
+        current.push(c);
+    }
+    pieces.push(current.trim().to_string());
+    pieces
+}

@@ -190,7 +190,7 @@ fn parse_choice(rest: &str) -> Result<Dist, String> {
     if rest.trim().is_empty() {
         return Err("choice has no values (choice:V1,V2,...)".into());
     }
-    let values = split_top_level(rest);
+    let values = crate::config::split_values(rest);
     if values.iter().any(String::is_empty) {
         return Err("an empty value in the choice list".into());
     }
@@ -198,27 +198,6 @@ fn parse_choice(rest: &str) -> Result<Dist, String> {
         return Err(format!("value {dup} is given twice"));
     }
     Ok(Dist::Choice { values })
-}
-
-/// Splits at commas outside brackets and quotes, trimming each piece.
-fn split_top_level(list: &str) -> Vec<String> {
-    let (mut pieces, mut current, mut depth, mut quote) = (Vec::new(), String::new(), 0i32, None);
-    for c in list.chars() {
-        match (c, quote) {
-            ('"' | '\'', None) => quote = Some(c),
-            (q, Some(open)) if q == open => quote = None,
-            ('[' | '{', None) => depth += 1,
-            (']' | '}', None) => depth -= 1,
-            (',', None) if depth == 0 => {
-                pieces.push(std::mem::take(&mut current).trim().to_string());
-                continue;
-            }
-            _ => {}
-        }
-        current.push(c);
-    }
-    pieces.push(current.trim().to_string());
-    pieces
 }
 
 /// Parses every `--space` argument, refusing a key given twice or also given by `--set`.

@@ -3,18 +3,13 @@
 //! seed gives the same numbers; a checkpoint that does not fit is refused clearly.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use cinder::logger::tensorboard::read_scalars;
 
-fn cinder(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_cinder")).args(args).output().expect("cinder runs")
-}
+use super::cinder;
 
 fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("cinder-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+    super::fresh_tmp("cli", name)
 }
 
 const CONFIG: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/a2c_pendulum.toml");

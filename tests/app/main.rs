@@ -20,7 +20,20 @@ mod tune;
 mod yardstick;
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::process::{Command, Output};
+
+/// Runs the `cinder` binary with `args`.
+fn cinder(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_cinder")).args(args).output().expect("cinder runs")
+}
+
+/// A path under the temporary folder, unique to this process, test module `module` and
+/// `name`, with anything left there by an earlier run removed.
+fn fresh_tmp(module: &str, name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("cinder-{module}-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
 
 /// The pinned Python venv's python (`scripts/reference/venv.sh` makes it if needed).
 fn venv_python() -> PathBuf {

@@ -9,14 +9,10 @@ use std::process::{Command, Output, Stdio};
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
-fn cinder(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_cinder")).args(args).output().expect("cinder runs")
-}
+use super::cinder;
 
 fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("cinder-sweep-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+    super::fresh_tmp("sweep", name)
 }
 
 const A2C: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/a2c_pendulum.toml");

@@ -10,14 +10,10 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-fn cinder(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_cinder")).args(args).output().expect("cinder runs")
-}
+use super::cinder;
 
 fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("cinder-tune-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+    super::fresh_tmp("tune", name)
 }
 
 const PPO: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/ppo_pendulum.toml");

@@ -3,19 +3,15 @@
 //! and overall; a yardstick for other episodes is refused, naming both sets.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn cinder(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_cinder")).args(args).output().expect("cinder runs")
-}
+use super::cinder;
 
 const CONFIG: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/ppo_pendulum.toml");
 const YARDSTICK: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/pendulum_yardstick.json");
 
 fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("cinder-yardstick-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+    super::fresh_tmp("yardstick", name)
 }
 
 /// A short PPO run on Pendulum; returns its `last` checkpoint.

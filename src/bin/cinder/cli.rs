@@ -4,12 +4,13 @@
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::Ordering;
 
 use clap::{Args, Parser, Subcommand};
 
 use crate::plot::{EVAL_RETURN, learning_curves, performance_profiles};
 use crate::report::{RunGroup, Skipped, common_target, find_runs, group_runs};
+use crate::signals::{INTERRUPTED_EXIT, stop_on_signals};
 use crate::statistics::{across_envs, compare, normalizations};
 use cinder::config::Config;
 use cinder::export::ExportOptions;
@@ -254,9 +255,6 @@ pub fn run(cli: Cli) -> Result<(), String> {
     }
 }
 
-/// Exit status after SIGINT or SIGTERM stopped training (128 + SIGINT, as shells report it).
-const INTERRUPTED_EXIT: i32 = 130;
-
 fn run_train(args: TrainArgs) -> Result<(), String> {
     let (config, run_dir) = match (&args.resume, &args.config) {
         (Some(dir), _) => (resumed_config(dir, args.total_steps)?, dir.clone()),
@@ -278,7 +276,7 @@ fn run_train(args: TrainArgs) -> Result<(), String> {
         (None, None) => return Err("give --config FILE, or --resume RUN to continue a run".into()),
     };
     let resume = args.resume.is_some();
-    let interrupted = stop_on_signals()?;
+    let interrupted = stop_on_signals("stopping after this update, then writing last/")?;
     let options = TrainOptions {
         run_dir: run_dir.clone(),
         resume,
@@ -346,22 +344,6 @@ fn resumed_config(dir: &Path, total_steps: Option<u64>) -> Result<Config, String
     let overrides: Vec<String> =
         total_steps.map(|n| format!("train.total_steps={n}")).into_iter().collect();
     Config::load(&path, &overrides).map_err(|e| e.to_string())
-}
-
-/// Makes SIGINT and SIGTERM set the returned flag, which training checks once per update; a
-/// second signal exits at once (checkpoints are written atomically, so none is left half
-/// written).
-fn stop_on_signals() -> Result<Arc<AtomicBool>, String> {
-    let flag = Arc::new(AtomicBool::new(false));
-    let handler_flag = Arc::clone(&flag);
-    ctrlc::set_handler(move || {
-        if handler_flag.swap(true, Ordering::Relaxed) {
-            std::process::exit(INTERRUPTED_EXIT);
-        }
-        eprintln!("cinder: stopping after this update, then writing last/ (again to quit at once)");
-    })
-    .map_err(|e| format!("installing the Ctrl-C handler: {e}"))?;
-    Ok(flag)
 }
 
 /// The default run directory: `runs/<config stem>-s<seed>-<UTC timestamp>`.

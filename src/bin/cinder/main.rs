@@ -9,6 +9,7 @@ mod plot;
 mod progress;
 mod render;
 mod report;
+mod signals;
 mod statistics;
 mod sweep;
 mod tune;

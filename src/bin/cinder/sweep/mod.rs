@@ -15,6 +15,7 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
 
+use crate::signals::INTERRUPTED_EXIT;
 use cinder::config::Config;
 use pool::{Job, PoolOptions, Start};
 pub use spec::flatten_table;
@@ -80,9 +81,6 @@ enum Emit {
 
 /// The file recording a sweep in its folder.
 const SWEEP_FILE: &str = "sweep.toml";
-
-/// Exit status after SIGINT or SIGTERM stopped the sweep (128 + SIGINT).
-const INTERRUPTED_EXIT: i32 = 130;
 
 /// Runs `cinder sweep`; the error is one line for the user.
 pub fn run(args: SweepArgs) -> Result<(), String> {

@@ -34,7 +34,7 @@ impl Grid {
         if let Some((_, flag)) = special.iter().find(|(k, _)| *k == key) {
             return Err(format!("--grid {key}: give it with {flag}, not as a grid"));
         }
-        let values = split_top_level(list);
+        let values = cinder::config::split_values(list);
         if list.trim().is_empty() {
             return Err(format!("--grid {key}: no values (expected {key}=V1,V2,...)"));
         }
@@ -51,28 +51,6 @@ impl Grid {
     pub fn to_arg(&self) -> String {
         format!("{}={}", self.key, self.values.join(","))
     }
-}
-
-/// Splits at commas outside brackets and quotes, trimming each piece.
-fn split_top_level(list: &str) -> Vec<String> {
-    let (mut pieces, mut current, mut depth, mut quote) = (Vec::new(), String::new(), 0i32, None);
-    for c in list.chars() {
-        match (c, quote) {
-            ('"' | '\'', None) => quote = Some(c),
-            (q, Some(open)) if q == open => quote = None,
-            ('[' | '{', None) => depth += 1,
-            (']' | '}', None) => depth -= 1,
-            (',', None) if depth == 0 => {
-                pieces.push(current.trim().to_string());
-                current.clear();
-                continue;
-            }
-            _ => {}
-        }
-        current.push(c);
-    }
-    pieces.push(current.trim().to_string());
-    pieces
 }
 
 /// Parses `--seeds`: a comma list of seeds and inclusive ranges, e.g. `0-4` or `0,3,7` or

@@ -7,7 +7,7 @@ mod plots;
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::Ordering;
 use std::time::Duration;
 
 use clap::{Args, ValueEnum};
@@ -17,6 +17,8 @@ use cinder::tune::{
     BEST_FILE, DATABASE_FILE, Objective, Pruner, Storage, StudyOptions, StudySettings, Trial,
     TrialState, best_trial, open_storage, postgres::redact, run_study, space,
 };
+
+use crate::signals::{INTERRUPTED_EXIT, stop_on_signals};
 
 /// `cinder tune` arguments.
 #[derive(Debug, Args)]
@@ -105,9 +107,6 @@ const STORAGE_FILE: &str = "storage";
 /// The batch script `--emit slurm` writes.
 const SBATCH_FILE: &str = "tune.sbatch";
 
-/// Exit status after SIGINT or SIGTERM stopped the study (128 + SIGINT).
-const INTERRUPTED_EXIT: i32 = 130;
-
 /// Runs `cinder tune`; the error is one line for the user.
 pub fn run(args: TuneArgs) -> Result<(), String> {
     if let Some(dir) = &args.status {
@@ -152,7 +151,8 @@ pub fn run(args: TuneArgs) -> Result<(), String> {
         return emit_slurm(&out, workers, threads, &args.time, args.stale_after);
     }
     let cores = std::thread::available_parallelism().map_or(1, usize::from);
-    let stop = stop_on_signals()?;
+    // Each running trial stops after its current update and is recorded as interrupted.
+    let stop = stop_on_signals("stopping the running trials after this update")?;
     let options = StudyOptions {
         n_trials,
         jobs: args.jobs.map_or((cores / threads).max(1), |j| j as usize),
@@ -336,21 +336,6 @@ fn emit_slurm(
         script.display()
     );
     Ok(())
-}
-
-/// Makes SIGINT and SIGTERM set the returned flag: each running trial stops after its current
-/// update and is recorded as interrupted; a second signal exits at once.
-fn stop_on_signals() -> Result<Arc<AtomicBool>, String> {
-    let flag = Arc::new(AtomicBool::new(false));
-    let handler_flag = Arc::clone(&flag);
-    ctrlc::set_handler(move || {
-        if handler_flag.swap(true, Ordering::Relaxed) {
-            std::process::exit(INTERRUPTED_EXIT);
-        }
-        eprintln!("cinder: stopping the running trials after this update (again to quit at once)");
-    })
-    .map_err(|e| format!("installing the Ctrl-C handler: {e}"))?;
-    Ok(flag)
 }
 
 /// `--status`: one line per trial, the counts and the best trial; writes the plots.
