@@ -14,6 +14,9 @@ say() { echo "reference venv: $*" >&2; }
 fail() { say "$*"; exit 1; }
 
 want="$(sha256sum "$req" | cut -d' ' -f1)"
+# Tests run in parallel and several ask for the venv at once: one makes it, the others wait.
+exec 9>"$root/.venv-reference.lock"
+flock 9 || fail "could not lock $root/.venv-reference.lock"
 if [ -x "$venv/bin/python" ] && [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want" ]; then
     echo "$venv/bin/python"
     exit 0
@@ -25,7 +28,7 @@ ver="$("$py" -c 'import sys; print("%d.%d" % sys.version_info[:2])' 2>/dev/null)
     || fail "cannot run $py; install Python 3.11 (or set PYTHON to a python3.11) and rerun"
 [ "$ver" = "3.11" ] || fail "$py is Python $ver; the pins in $req are for 3.11 (set PYTHON to a python3.11)"
 
-rm -f "$stamp"
+rm -rf "$venv"
 "$py" -m venv "$venv" >&2 \
     || fail "could not create $venv with $py -m venv (Debian: apt-get install python3-venv)"
 # Wheels only, but for rliable, published as a source distribution alone (pure Python).
