@@ -10,6 +10,7 @@ use super::categorical::CategoricalError;
 use super::gaussian::DiagGaussian;
 use super::mlp::{Mlp, MlpConfig};
 use super::multi_categorical::MultiCategorical;
+use super::sde::StateDependentGaussian;
 use super::tanh::tanh;
 use crate::envs::{ActionSpace, EnvSpec};
 
@@ -18,6 +19,9 @@ use crate::envs::{ActionSpace, EnvSpec};
 ///   log-std vector. With `squash`, μ = c + h·tanh(MLP(s)) for the action box [c − h, c + h],
 ///   so that the mean cannot drift far outside the bounds, where clipped actions carry no
 ///   gradient signal.
+/// - Box with gSDE (`sde`): the same mean, and a learned log-std matrix `[latent, act_dim]`
+///   (flattened row-major in the `log_std` parameter) that scales noise linear in the last
+///   hidden features z(s) ([`StateDependentGaussian`]).
 /// - Discrete(n) and MultiDiscrete(nvec): the MLP's outputs are the logits of one categorical
 ///   per component (Σ nvec of them), with no log-std.
 #[derive(Module, Debug)]
@@ -25,7 +29,8 @@ pub struct Actor {
     /// The policy network: the Gaussian's mean, or the categoricals' logits. (Named `mean`
     /// since checkpoints name its parameters so.)
     mean: Mlp,
-    /// The Gaussian's log-std; `None` for a discrete space.
+    /// The Gaussian's log-std, `[act_dim]`, or with gSDE its σ matrix's, `[latent * act_dim]`;
+    /// `None` for a discrete space.
     log_std: Option<Param<Tensor<1>>>,
     #[module(skip)]
     head: Head,
@@ -34,10 +39,20 @@ pub struct Actor {
 /// What the actor's outputs parameterise.
 #[derive(Debug, Clone)]
 enum Head {
-    /// A diagonal Gaussian, its mean squashed into the action box or not.
-    Gaussian(Option<MeanSquash>),
+    /// A Gaussian, its mean squashed into the action box or not, its noise state-independent
+    /// or gSDE's.
+    Gaussian { squash: Option<MeanSquash>, sde: Option<SdeShape> },
     /// Independent categoricals with these numbers of actions.
     Categorical(Vec<usize>),
+}
+
+/// gSDE's features and how often its exploration matrix is drawn.
+#[derive(Debug, Clone, Copy)]
+struct SdeShape {
+    /// The width of the last hidden layer, z(s).
+    latent_dim: usize,
+    /// Every this many steps; `None`: once per rollout.
+    sample_freq: Option<usize>,
 }
 
 /// Centre and half-width of the action box, per dimension.
@@ -52,6 +67,8 @@ struct MeanSquash {
 pub enum ActionDistribution {
     /// For a Box space.
     Gaussian(Box<DiagGaussian>),
+    /// For a Box space, with gSDE.
+    StateDependent(Box<StateDependentGaussian>),
     /// For a Discrete (one component) or MultiDiscrete space.
     Categorical(MultiCategorical),
 }
@@ -65,15 +82,17 @@ impl ActionDistribution {
     pub fn log_prob(&self, actions: Tensor<2>) -> Tensor<1> {
         match self {
             ActionDistribution::Gaussian(dist) => dist.log_prob(actions),
+            ActionDistribution::StateDependent(dist) => dist.log_prob(actions),
             ActionDistribution::Categorical(dist) => dist.log_prob(actions.int()),
         }
     }
 
     /// The entropy term of the losses, `[1]`: the Gaussian's, which is the same for every
-    /// state, or the batch mean of the categoricals'.
+    /// state, or the batch mean of the state-dependent ones'.
     pub fn mean_entropy(&self) -> Tensor<1> {
         match self {
             ActionDistribution::Gaussian(dist) => dist.entropy(),
+            ActionDistribution::StateDependent(dist) => dist.entropy().mean(),
             ActionDistribution::Categorical(dist) => dist.entropy().mean(),
         }
     }
@@ -86,17 +105,23 @@ impl Actor {
     /// # Shapes
     /// - `obs`: `[batch, obs_dim]` → `[batch, act_dim]` (Gaussian) or `[batch, Σ nvec]`
     pub fn mean(&self, obs: Tensor<2>) -> Tensor<2> {
-        let x = self.mean.forward(obs);
-        match &self.head {
-            Head::Gaussian(Some(box_)) => {
+        self.latent_and_mean(obs).1
+    }
+
+    /// The last hidden features z(s) and [`Actor::mean`].
+    fn latent_and_mean(&self, obs: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
+        let (latent, x) = self.mean.forward_with_latent(obs);
+        let out = match &self.head {
+            Head::Gaussian { squash: Some(box_), .. } => {
                 let device = x.device();
                 let row = |v: &[f32]| {
                     Tensor::<2>::from_data(TensorData::new(v.to_vec(), [1, v.len()]), &device)
                 };
                 tanh(x) * row(&box_.half_width) + row(&box_.centre)
             }
-            Head::Gaussian(None) | Head::Categorical(_) => x,
-        }
+            Head::Gaussian { squash: None, .. } | Head::Categorical(_) => x,
+        };
+        (latent, out)
     }
 
     /// π(·|s) of a batch, under an action mask for a discrete space.
@@ -112,13 +137,21 @@ impl Actor {
         obs: Tensor<2>,
         mask: Option<Tensor<2, Bool>>,
     ) -> Result<ActionDistribution, CategoricalError> {
-        let out = self.mean(obs);
+        let (latent, out) = self.latent_and_mean(obs);
         match (&self.head, &self.log_std) {
-            (Head::Gaussian(_), Some(log_std)) => match mask {
-                None => {
-                    let dist = DiagGaussian { mean: out, log_std: log_std.val() };
-                    Ok(ActionDistribution::Gaussian(Box::new(dist)))
-                }
+            (Head::Gaussian { sde, .. }, Some(log_std)) => match mask {
+                None => Ok(match sde {
+                    None => {
+                        let dist = DiagGaussian { mean: out, log_std: log_std.val() };
+                        ActionDistribution::Gaussian(Box::new(dist))
+                    }
+                    Some(shape) => {
+                        let act_dim = out.dims()[1];
+                        let matrix = log_std.val().reshape([shape.latent_dim, act_dim]);
+                        let dist = StateDependentGaussian::new(out, latent, matrix);
+                        ActionDistribution::StateDependent(Box::new(dist))
+                    }
+                }),
                 Some(_) => {
                     Err(CategoricalError::Shape("a Gaussian policy takes no action mask".into()))
                 }
@@ -126,7 +159,7 @@ impl Actor {
             (Head::Categorical(nvec), _) => {
                 Ok(ActionDistribution::Categorical(MultiCategorical::new(out, nvec, mask)?))
             }
-            (Head::Gaussian(_), None) => unreachable!("a Gaussian actor has a log-std"),
+            (Head::Gaussian { .. }, None) => unreachable!("a Gaussian actor has a log-std"),
         }
     }
 
@@ -139,21 +172,33 @@ impl Actor {
     /// μ = centre + half_width · tanh(network output).
     pub fn mean_squash(&self) -> Option<(&[f32], &[f32])> {
         match &self.head {
-            Head::Gaussian(Some(s)) => Some((s.centre.as_slice(), s.half_width.as_slice())),
+            Head::Gaussian { squash: Some(s), .. } => {
+                Some((s.centre.as_slice(), s.half_width.as_slice()))
+            }
             _ => None,
         }
     }
 
-    /// The Gaussian's log-std vector, `[act_dim]`; `None` for a discrete space.
+    /// The Gaussian's log-std vector, `[act_dim]` (with gSDE its σ matrix's, `[latent *
+    /// act_dim]` row-major); `None` for a discrete space.
     pub fn log_std(&self) -> Option<Tensor<1>> {
         self.log_std.as_ref().map(Param::val)
+    }
+
+    /// With gSDE, the width of the features z(s) and how often the exploration matrix is drawn
+    /// (every `Some(k)` steps, or once per rollout).
+    pub fn sde(&self) -> Option<(usize, Option<usize>)> {
+        match &self.head {
+            Head::Gaussian { sde: Some(s), .. } => Some((s.latent_dim, s.sample_freq)),
+            _ => None,
+        }
     }
 
     /// The categorical components' sizes (`[n]` for Discrete(n)); `None` for a Gaussian.
     pub fn nvec(&self) -> Option<&[usize]> {
         match &self.head {
             Head::Categorical(nvec) => Some(nvec),
-            Head::Gaussian(_) => None,
+            Head::Gaussian { .. } => None,
         }
     }
 }
@@ -205,7 +250,11 @@ impl ActorCritic {
                     centre: low.iter().zip(high).map(|(l, h)| ((l + h) / 2.0) as f32).collect(),
                     half_width: low.iter().zip(high).map(|(l, h)| ((h - l) / 2.0) as f32).collect(),
                 });
-                (Head::Gaussian(squash), low.len())
+                let sde = config.sde.then(|| SdeShape {
+                    latent_dim: *config.actor_hidden.last().expect("validated non-empty"),
+                    sample_freq: config.sde_sample_freq(),
+                });
+                (Head::Gaussian { squash, sde }, low.len())
             }
             discrete => {
                 let nvec = discrete.nvec().expect("a discrete space has components");
@@ -217,12 +266,14 @@ impl ActorCritic {
         // unit-scale values (Andrychowicz et al. 2021, "What matters in on-policy RL").
         let mean = mlp(&config.actor_hidden, d_output, 0.01).init(device, rng);
         let value = mlp(&config.critic_hidden, 1, 1.0).init(device, rng);
-        let log_std = matches!(head, Head::Gaussian(_)).then(|| {
-            Param::from_data(
-                TensorData::new(vec![config.log_std_init as f32; d_output], [d_output]),
-                device,
-            )
-        });
+        let log_std = match &head {
+            Head::Gaussian { sde, .. } => {
+                let n = d_output * sde.map_or(1, |s| s.latent_dim);
+                let init = vec![config.log_std_init as f32; n];
+                Some(Param::from_data(TensorData::new(init, [n]), device))
+            }
+            Head::Categorical(_) => None,
+        };
         ActorCritic { actor: Actor { mean, log_std, head }, critic: Critic { value } }
     }
 

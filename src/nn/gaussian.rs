@@ -8,7 +8,7 @@ use rand::Rng;
 use rand_distr::StandardNormal;
 
 /// ½ log 2π.
-const HALF_LOG_2PI: f64 = 0.918_938_533_204_672_7;
+pub(super) const HALF_LOG_2PI: f64 = 0.918_938_533_204_672_7;
 
 /// A batch of diagonal Gaussians sharing one log-std vector, as tensors (for the loss).
 #[derive(Debug, Clone)]

@@ -14,6 +14,7 @@ use super::categorical::CategoricalError;
 use super::gaussian::DiagGaussian;
 use super::mlp::{Activation, DenseLayer};
 use super::multi_categorical::MultiCategorical;
+use super::sde::HostSde;
 use super::tanh::tanh_f32;
 use crate::avx2::with_avx2;
 
@@ -27,6 +28,11 @@ struct HostMlp {
 impl HostMlp {
     /// Outputs `[n, d_out]` of `x` (`[n, d_in]` row-major).
     fn forward(&self, x: &[f32]) -> Vec<f32> {
+        self.forward_with_latent(x).1
+    }
+
+    /// The last hidden layer's activations `[n, width]` and the outputs `[n, d_out]`.
+    fn forward_with_latent(&self, x: &[f32]) -> (Vec<f32>, Vec<f32>) {
         with_avx2(
             #[inline(always)]
             || self.forward_loops(x),
@@ -34,19 +40,18 @@ impl HostMlp {
     }
 
     #[inline(always)]
-    fn forward_loops(&self, x: &[f32]) -> Vec<f32> {
-        let last = self.layers.len() - 1;
+    fn forward_loops(&self, x: &[f32]) -> (Vec<f32>, Vec<f32>) {
+        let (output, hidden) = self.layers.split_last().expect("an MLP has an output layer");
         let mut h = x.to_vec();
-        for (k, layer) in self.layers.iter().enumerate() {
+        for layer in hidden {
             h = dense(layer, &h);
-            if k < last {
-                match self.activation {
-                    Activation::Tanh => h.iter_mut().for_each(|v| *v = tanh_f32(*v)),
-                    Activation::Relu => h.iter_mut().for_each(|v| *v = v.max(0.0)),
-                }
+            match self.activation {
+                Activation::Tanh => h.iter_mut().for_each(|v| *v = tanh_f32(*v)),
+                Activation::Relu => h.iter_mut().for_each(|v| *v = v.max(0.0)),
             }
         }
-        h
+        let out = dense(output, &h);
+        (h, out)
     }
 }
 
@@ -82,11 +87,20 @@ enum HostHead {
     Gaussian {
         /// `(centre, half_width)` of the action box if the mean is squashed into it.
         squash: Option<(Vec<f32>, Vec<f32>)>,
-        log_std: Vec<f32>,
+        noise: GaussianNoise,
     },
     Categorical {
         nvec: Vec<usize>,
     },
+}
+
+/// How a Gaussian head explores.
+#[derive(Debug, Clone, PartialEq)]
+enum GaussianNoise {
+    /// Independent noise of a state-independent σ = exp(log_std), `[act_dim]`.
+    Diagonal { log_std: Vec<f32> },
+    /// gSDE, with the exploration matrices it is playing.
+    StateDependent(HostSde),
 }
 
 /// Actions `[n, act_dim]` (discrete: indices as whole numbers) and their log π `[n]`.
@@ -100,10 +114,18 @@ impl HostActorCritic {
         let value_net = model.critic.value_network();
         let head = match (actor.nvec(), actor.log_std()) {
             (Some(nvec), _) => HostHead::Categorical { nvec: nvec.to_vec() },
-            (None, Some(log_std)) => HostHead::Gaussian {
-                squash: actor.mean_squash().map(|(c, h)| (c.to_vec(), h.to_vec())),
-                log_std: log_std.into_data().try_into_vec().expect("f32 log-std"),
-            },
+            (None, Some(log_std)) => {
+                let log_std = log_std.into_data().try_into_vec().expect("f32 log-std");
+                HostHead::Gaussian {
+                    squash: actor.mean_squash().map(|(c, h)| (c.to_vec(), h.to_vec())),
+                    noise: match actor.sde() {
+                        None => GaussianNoise::Diagonal { log_std },
+                        Some((latent_dim, freq)) => {
+                            GaussianNoise::StateDependent(HostSde::new(log_std, latent_dim, freq))
+                        }
+                    },
+                }
+            }
             (None, None) => unreachable!("an actor is Gaussian or categorical"),
         };
         HostActorCritic {
@@ -116,7 +138,12 @@ impl HostActorCritic {
     /// The policy network's outputs for `obs` (`[n, obs_dim]` row-major): Gaussian means
     /// `[n, act_dim]` (squashed, if so configured), or logits `[n, Σ nvec]`.
     pub fn means(&self, obs: &[f32]) -> Vec<f32> {
-        let mut mean = self.mean.forward(obs);
+        self.latent_and_means(obs).1
+    }
+
+    /// The last hidden features of the actor and [`HostActorCritic::means`].
+    fn latent_and_means(&self, obs: &[f32]) -> (Vec<f32>, Vec<f32>) {
+        let (latent, mut mean) = self.mean.forward_with_latent(obs);
         if let HostHead::Gaussian { squash: Some((centre, half_width)), .. } = &self.head {
             let act_dim = centre.len();
             for row in mean.chunks_exact_mut(act_dim) {
@@ -125,25 +152,31 @@ impl HostActorCritic {
                 }
             }
         }
-        mean
+        (latent, mean)
     }
 
     /// Samples an action for each row of `obs`, under `masks` (`[n, Σ nvec]`, discrete spaces
-    /// only): a = μ + σ·ε, or one draw per categorical component.
+    /// only): a = μ + σ·ε, with gSDE a = μ + zᵀE (row i of `obs` playing env copy i's E), or
+    /// one draw per categorical component.
     ///
     /// # Errors
     /// A mask row allowing no action of a component, or a mask of the wrong size.
     pub fn sample(
-        &self,
+        &mut self,
         obs: &[f32],
         masks: Option<&[bool]>,
         rng: &mut impl Rng,
     ) -> Result<HostActions, CategoricalError> {
-        let out = self.means(obs);
-        match &self.head {
-            HostHead::Gaussian { log_std, .. } => {
+        let (latent, out) = self.latent_and_means(obs);
+        match &mut self.head {
+            HostHead::Gaussian { noise, .. } => {
                 no_mask(masks)?;
-                Ok(DiagGaussian::host_sample(&out, log_std, rng))
+                Ok(match noise {
+                    GaussianNoise::Diagonal { log_std } => {
+                        DiagGaussian::host_sample(&out, log_std, rng)
+                    }
+                    GaussianNoise::StateDependent(sde) => sde.sample(&out, &latent, rng),
+                })
             }
             HostHead::Categorical { nvec } => {
                 let (actions, log_probs) = MultiCategorical::host_sample(&out, nvec, masks, rng)?;
@@ -162,11 +195,16 @@ impl HostActorCritic {
         obs: &[f32],
         masks: Option<&[bool]>,
     ) -> Result<HostActions, CategoricalError> {
-        let out = self.means(obs);
+        let (latent, out) = self.latent_and_means(obs);
         match &self.head {
-            HostHead::Gaussian { log_std, .. } => {
+            HostHead::Gaussian { noise, .. } => {
                 no_mask(masks)?;
-                let log_probs = DiagGaussian::host_log_prob(&out, &out, log_std);
+                let log_probs = match noise {
+                    GaussianNoise::Diagonal { log_std } => {
+                        DiagGaussian::host_log_prob(&out, &out, log_std)
+                    }
+                    GaussianNoise::StateDependent(sde) => sde.log_prob(&out, &out, &latent),
+                };
                 Ok((out, log_probs))
             }
             HostHead::Categorical { nvec } => {
@@ -182,10 +220,14 @@ impl HostActorCritic {
         self.value.forward(obs)
     }
 
-    /// The Gaussian policy's log-std, `[act_dim]`; `None` for a categorical one.
+    /// The Gaussian policy's log-std, `[act_dim]` (with gSDE its σ matrix's, `[latent *
+    /// act_dim]` row-major); `None` for a categorical one.
     pub fn log_std(&self) -> Option<&[f32]> {
         match &self.head {
-            HostHead::Gaussian { log_std, .. } => Some(log_std),
+            HostHead::Gaussian { noise: GaussianNoise::Diagonal { log_std }, .. } => Some(log_std),
+            HostHead::Gaussian { noise: GaussianNoise::StateDependent(sde), .. } => {
+                Some(sde.log_std())
+            }
             HostHead::Categorical { .. } => None,
         }
     }
@@ -278,7 +320,7 @@ mod tests {
             &device,
             &mut ChaCha8Rng::seed_from_u64(1),
         );
-        let host = HostActorCritic::from_model(&model);
+        let mut host = HostActorCritic::from_model(&model);
         let obs: Vec<f32> = (0..20).map(|k| 2.0 * (k as f32 * 0.37).cos()).collect();
         // Component 0 may not take action 1; component 1 may take both.
         let masks: Vec<bool> = (0..20).map(|k| k % 5 != 1).collect();
@@ -313,5 +355,42 @@ mod tests {
         );
         let gaussian = HostActorCritic::from_model(&gaussian);
         assert!(gaussian.mode(&obs[..10], Some(&[true; 4])).is_err(), "a Gaussian takes no mask");
+    }
+
+    /// With gSDE, the host's samples and modes have the module's log π, each row plays its own
+    /// exploration matrix, and an update (a new host copy) draws new ones.
+    #[test]
+    fn host_sde_head_matches_the_module() {
+        let device = Device::flex();
+        let config = NetConfig {
+            actor_hidden: vec![16, 8],
+            sde: true,
+            log_std_init: -0.7,
+            ..NetConfig::default()
+        };
+        let model = ActorCritic::new(&spec(), &config, &device, &mut ChaCha8Rng::seed_from_u64(5));
+        assert_eq!(model.actor.log_std().unwrap().dims(), [8 * 2]);
+        let mut host = HostActorCritic::from_model(&model);
+        let obs: Vec<f32> = (0..20).map(|k| 1.3 * (k as f32 * 0.71).sin()).collect();
+        let mut rng = ChaCha8Rng::seed_from_u64(6);
+        let sampled = host.sample(&obs, None, &mut rng).unwrap();
+        let again = host.sample(&obs, None, &mut rng).unwrap();
+        assert_eq!(sampled, again, "the exploration matrices are held within a rollout");
+        for (actions, log_probs) in [sampled.clone(), host.mode(&obs, None).unwrap()] {
+            let x = Tensor::<2>::from_data(TensorData::new(obs.clone(), [4, 5]), &device);
+            let a = Tensor::<2>::from_data(TensorData::new(actions, [4, 2]), &device);
+            let (module_lp, _, _) = model.evaluate(x, a, None).unwrap();
+            let module_lp: Vec<f32> = module_lp.into_data().try_into_vec().unwrap();
+            assert!(
+                log_probs.iter().zip(&module_lp).all(|(a, b)| (a - b).abs() < 1e-4),
+                "{log_probs:?} {module_lp:?}"
+            );
+        }
+        // A fresh copy (as after an update) draws new matrices from the same RNG state that
+        // the old copy, holding its own, ignores.
+        let mut refreshed = HostActorCritic::from_model(&model);
+        let mut same_rng = rng.clone();
+        assert_eq!(host.sample(&obs, None, &mut rng).unwrap(), sampled);
+        assert_ne!(refreshed.sample(&obs, None, &mut same_rng).unwrap().0, sampled.0);
     }
 }

@@ -130,7 +130,16 @@ impl Mlp {
     /// # Shapes
     /// - `x`: `[batch, d_input]` → `[batch, d_output]`
     pub fn forward(&self, x: Tensor<2>) -> Tensor<2> {
+        self.forward_with_latent(x).1
+    }
+
+    /// The last hidden layer's activations (the features gSDE's noise is a function of) and
+    /// the output.
+    ///
+    /// # Shapes
+    /// - `x`: `[batch, d_input]` → `[batch, last hidden width]`, `[batch, d_output]`
+    pub fn forward_with_latent(&self, x: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
         let x = self.hidden.iter().fold(x, |x, layer| self.activation.forward(layer.forward(x)));
-        self.output.forward(x)
+        (x.clone(), self.output.forward(x))
     }
 }

@@ -5,6 +5,10 @@
 //!
 //! - [`DiagGaussian`] for Box actions:
 //!   log π(a|s) = Σ_d [ −(a_d − μ_d)² / (2σ_d²) − log σ_d − ½ log 2π ], H = Σ_d [ ½ + ½ log 2π + log σ_d ].
+//! - [`StateDependentGaussian`] for Box actions with `sde = true` (gSDE): a = μ(s) + z(s)ᵀE
+//!   with E_jd ~ N(0, σ_jd²) held over several steps, z(s) the last hidden features; a Gaussian
+//!   of variance v_d(s) = Σ_j z_j² σ_jd² + ε, whose log π and H are the diagonal Gaussian's with
+//!   σ_d² replaced by v_d(s).
 //! - [`Categorical`] for Discrete(n), from logits z: log π(a|s) = z_a − log Σ_b exp z_b (a
 //!   log-softmax), H = −Σ_a p_a log p_a with p = softmax(z).
 //! - [`MultiCategorical`] for MultiDiscrete(nvec), independent categoricals over consecutive
@@ -29,6 +33,7 @@ mod host;
 mod init;
 mod mlp;
 mod multi_categorical;
+mod sde;
 mod tanh;
 
 pub use actor_critic::{ActionDistribution, Actor, ActorCritic, Critic};
@@ -38,6 +43,7 @@ pub use host::HostActorCritic;
 pub use init::{Init, orthogonal};
 pub use mlp::{Activation, DenseLayer, Mlp, MlpConfig};
 pub use multi_categorical::MultiCategorical;
+pub use sde::{HostSde, SDE_EPSILON, StateDependentGaussian};
 pub use tanh::{tanh, tanh_f32};
 
 use serde::{Deserialize, Serialize};
@@ -57,12 +63,20 @@ pub struct NetConfig {
     /// Weight init: "orthogonal" (gains √2 hidden, 0.01 policy head, 1.0 value head; the
     /// OpenAI Baselines / CleanRL practice) or "default" (U(±1/√fan_in), as burn and PyTorch).
     pub init: Init,
-    /// Initial log standard deviation of the Gaussian policy (state-independent, learned);
-    /// Box actions only.
+    /// Initial log standard deviation of the Gaussian policy (learned; with `sde`, of every
+    /// entry of gSDE's σ matrix); Box actions only.
     pub log_std_init: f64,
     /// Bound the policy mean to the action box with a tanh (samples stay unclipped Gaussian);
     /// Box actions only.
     pub squash_mean: bool,
+    /// Generalised state-dependent exploration (gSDE, Raffin et al. 2021): the noise is
+    /// z(s)ᵀE, a learned σ matrix [last actor hidden width × act_dim] scaling an exploration
+    /// matrix E held over several steps, instead of independent noise at every step; Box
+    /// actions only.
+    pub sde: bool,
+    /// With `sde`: draw E every this many steps, or -1 for once per rollout (the default, as in
+    /// Stable-Baselines3).
+    pub sde_sample_freq: i64,
 }
 
 impl Default for NetConfig {
@@ -74,6 +88,8 @@ impl Default for NetConfig {
             init: Init::Orthogonal,
             log_std_init: 0.0,
             squash_mean: false,
+            sde: false,
+            sde_sample_freq: -1,
         }
     }
 }
@@ -100,5 +116,17 @@ impl NetConfig {
             self.log_std_init,
             "[-20, 2]",
         );
+        checks.check(
+            self.sde_sample_freq == -1 || self.sde_sample_freq >= 1,
+            "sde_sample_freq",
+            self.sde_sample_freq,
+            "-1 (once per rollout) or >= 1 (steps)",
+        );
+    }
+
+    /// With `sde`, how often gSDE draws its exploration matrix: every `Some(k)` steps, or
+    /// `None` for once per rollout.
+    pub fn sde_sample_freq(&self) -> Option<usize> {
+        usize::try_from(self.sde_sample_freq).ok()
     }
 }

@@ -141,6 +141,7 @@ fn check_net_fits(config: &Config, spec: &EnvSpec, source: &str) -> Result<(), C
             spec.id, spec.action_space
         );
         nn.check(!config.nn.squash_mean, "squash_mean", config.nn.squash_mean, &allowed);
+        nn.check(!config.nn.sde, "sde", config.nn.sde, &allowed);
     }
     nn.into_result()
 }

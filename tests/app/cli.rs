@@ -64,6 +64,10 @@ fn bad_input_fails_in_one_line_and_leaves_no_run_dir() {
             &["--config", CONFIG, "--run-dir", d, "--seed", "abc"],
             "invalid value 'abc' for '--seed <N>'",
         ),
+        (
+            &["--config", CONFIG, "--run-dir", d, "--set", "nn.sde_sample_freq=0"],
+            "nn.sde_sample_freq = 0 is not allowed (allowed: -1 (once per rollout) or >= 1 (steps))",
+        ),
         (&["eval", "--checkpoint", d], "not a checkpoint"),
     ];
     for (args, want) in cases {
@@ -247,7 +251,8 @@ fn the_config_reference_is_the_committed_page_and_loads_as_the_defaults() {
     let parsed =
         cinder::config::Config::from_toml_str(&String::from_utf8(toml).unwrap(), "ref", &[]);
     assert_eq!(parsed.unwrap(), cinder::config::Config::default());
-    for key in ["target_kl", "clip_range_vf", "squash_mean", "n_step_returns", "log_every"] {
+    let keys = ["target_kl", "clip_range_vf", "squash_mean", "sde", "sde_sample_freq"];
+    for key in keys.into_iter().chain(["n_step_returns", "log_every"]) {
         assert!(page.contains(&format!("{key} =")), "{key} missing from the reference");
     }
 }

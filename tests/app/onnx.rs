@@ -66,4 +66,6 @@ fn check(name: &str, overrides: &[&str]) {
 fn exported_policies_act_as_cinder_does_in_onnxruntime() {
     check("tanh", &[]);
     check("relu_squash", &["nn.activation=\"relu\"", "nn.squash_mean=true"]);
+    // gSDE explores differently; its deterministic action is the same mean network's.
+    check("sde", &["nn.sde=true", "nn.sde_sample_freq=4"]);
 }

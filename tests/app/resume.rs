@@ -328,6 +328,40 @@ fn a_stopped_and_resumed_walker2d_run_logs_what_an_uninterrupted_one_does() {
     std::fs::remove_file(config).unwrap();
 }
 
+/// gSDE's exploration matrices are drawn from the policy RNG at the start of each rollout and
+/// every `sde_sample_freq` steps of it (3, which does not divide the 64-step rollout), so a run
+/// stopped between updates and resumed explores exactly as one never stopped, for both
+/// algorithms; and the noise is gSDE's (the run differs from the same config without it).
+#[test]
+fn gsde_runs_of_both_algorithms_resume_bit_for_bit() {
+    let a2c = PPO_PENDULUM
+        .replace("algo = \"ppo\"", "algo = \"a2c\"")
+        .replace("n_epochs = 4\nminibatch_size = 64\n", "n_step_returns = true\n");
+    for (algo, toml) in [("ppo", PPO_PENDULUM.to_string()), ("a2c", a2c)] {
+        let sde = format!("{toml}[nn]\nsde = true\nsde_sample_freq = 3\nlog_std_init = -1.0\n");
+        let config = config_file(&format!("{algo}-sde"), &sde);
+        let (whole, pieces) =
+            (tmp(&format!("{algo}-sde-whole")), tmp(&format!("{algo}-sde-pieces")));
+        check(&train(&config, &whole, &[]));
+        let out = check(&train(&config, &pieces, &["--stop-after-steps", "1000"]));
+        assert!(out.contains("stopped at 1024 env steps"), "{algo}: {out}");
+        check(&resume(&pieces, &[]));
+        assert_same_run(&whole, &pieces);
+
+        let plain = tmp(&format!("{algo}-no-sde"));
+        let no_sde = sde.replace("sde = true", "sde = false");
+        let plain_config = config_file(&format!("{algo}-no-sde"), &no_sde);
+        check(&train(&plain_config, &plain, &[]));
+        assert_ne!(read(&whole.join("eval.csv")), read(&plain.join("eval.csv")), "{algo}");
+        for d in [whole, pieces, plain] {
+            std::fs::remove_dir_all(d).unwrap();
+        }
+        for f in [config, plain_config] {
+            std::fs::remove_file(f).unwrap();
+        }
+    }
+}
+
 #[test]
 fn sigint_writes_last_and_the_run_resumes() {
     let config = config_file(

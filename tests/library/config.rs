@@ -175,4 +175,10 @@ fn gaussian_keys_are_refused_for_discrete_actions() {
          CartPole-v1's actions are Discrete(2)))"
     );
     assert!(!dir.exists(), "nothing is written");
+    config.nn.squash_mean = false;
+    config.nn.sde = true;
+    let e = cinder::train::train(&config, &cinder::train::TrainOptions::new(&dir), &mut [])
+        .unwrap_err();
+    assert!(e.to_string().starts_with("config: nn.sde = true is not allowed"), "{e}");
+    assert!(!dir.exists(), "nothing is written");
 }
