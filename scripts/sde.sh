@@ -26,7 +26,7 @@ for name in mcc_sde mcc_no_sde pendulum_sde; do
     "$cinder" report "$out/$name"
 done
 echo "## pendulum_sde: regret on the fixed set (final policies)"
-for run in "$out"/pendulum_sde/base/seed_*; do
+for run in "$out"/pendulum_sde/base/s*; do
     regret="$("$cinder" eval --checkpoint "$run/last" --seed 777 --episodes 100 \
         --yardstick data/pendulum_yardstick.json --json | jq -r '.regret_mean')"
     echo "$(basename "$run"): mean regret $regret"

@@ -48,6 +48,8 @@ impl Policy {
     /// them); discrete ones are each component's index `0..n` (the env's action is
     /// `start + index`). For an env that gives action masks, `masks` holds one per
     /// observation (`[n, Σ nvec]`, `true` = allowed), and masked actions are never chosen.
+    /// A gSDE policy samples as in a rollout: one exploration matrix per row, held until
+    /// `sde_sample_freq` calls have used it (with -1, for as long as the batch size stays).
     pub fn act(
         &mut self,
         obs: &[f64],
