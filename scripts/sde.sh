@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
-# The gSDE results of docs/results.md: rl-baselines3-zoo's gSDE settings for MountainCarContinuous-v0
-# and Pendulum-v1 on 5 seeds each (`cinder sweep`, one run at a time), MountainCarContinuous also
-# with gSDE off (the same config with `nn.sde = false`), each `cinder report` table, Pendulum's
-# regret against optimal control on the fixed set (data/pendulum_yardstick.json), and a
-# learning-curve plot per env into docs/sde/. Resumable: finished runs are kept.
+# The gSDE results of docs/results.md, on 5 seeds each (`cinder sweep`, one run at a time):
+# configs/ppo_mountaincarcontinuous_sde.toml with gSDE and with it off (`nn.sde = false`),
+# rl-baselines3-zoo's gSDE setting for Pendulum-v1 (configs/ppo_pendulum_sde.toml), and
+# configs/ppo_pendulum.toml against configs/ppo_pendulum_tuned.toml (the same with gSDE); each
+# `cinder report` table, the Pendulum runs' regret against optimal control on the fixed set
+# (data/pendulum_yardstick.json), and a learning-curve plot per env into docs/sde/.
+# Resumable: finished runs are kept.
 #
 #   scripts/sde.sh              # seeds 0-4
 #   SEEDS=0-1 scripts/sde.sh    # other seeds
@@ -21,19 +23,24 @@ sweep() { # NAME CONFIG [--set ...]
 sweep mcc_sde ppo_mountaincarcontinuous_sde
 sweep mcc_no_sde ppo_mountaincarcontinuous_sde --set nn.sde=false
 sweep pendulum_sde ppo_pendulum_sde
-for name in mcc_sde mcc_no_sde pendulum_sde; do
+sweep pendulum_shipped ppo_pendulum
+sweep pendulum_tuned ppo_pendulum_tuned
+for name in mcc_sde mcc_no_sde pendulum_sde pendulum_shipped pendulum_tuned; do
     echo "## $name"
     "$cinder" report "$out/$name"
 done
-echo "## pendulum_sde: regret on the fixed set (final policies)"
-for run in "$out"/pendulum_sde/base/s*; do
-    regret="$("$cinder" eval --checkpoint "$run/last" --seed 777 --episodes 100 \
-        --yardstick data/pendulum_yardstick.json --json | jq -r '.regret_mean')"
-    echo "$(basename "$run"): mean regret $regret"
+for name in pendulum_sde pendulum_shipped pendulum_tuned; do
+    echo "## $name: mean regret per seed on the fixed set (final policies)"
+    for run in "$out/$name"/base/s*; do
+        "$cinder" eval --checkpoint "$run/last" --seed 777 --episodes 100 \
+            --yardstick data/pendulum_yardstick.json --json |
+            python3 -c "import json, sys; print('$(basename "$run")', round(json.load(sys.stdin)['regret_mean'], 2))"
+    done
 done
 mkdir -p docs/sde
 "$cinder" plot --group "gSDE=$out/mcc_sde/base" --group "no gSDE=$out/mcc_no_sde/base" \
     --out docs/sde/mountaincarcontinuous.svg \
     --title "MountainCarContinuous-v0: PPO, rl-zoo's settings, 20k steps, 5 seeds"
-"$cinder" plot --group "gSDE=$out/pendulum_sde/base" --out docs/sde/pendulum.svg \
-    --title "Pendulum-v1: PPO with gSDE, rl-zoo's settings, 100k steps, 5 seeds"
+"$cinder" plot --group "gSDE (tuned)=$out/pendulum_tuned/base" \
+    --group "no gSDE (shipped)=$out/pendulum_shipped/base" --group "rl-zoo gSDE=$out/pendulum_sde/base" \
+    --out docs/sde/pendulum.svg --title "Pendulum-v1: PPO with and without gSDE, 5 seeds"
