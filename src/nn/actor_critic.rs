@@ -88,7 +88,7 @@ impl ActionDistribution {
     }
 
     /// The entropy term of the losses, `[1]`: the Gaussian's, which is the same for every
-    /// state, or the batch mean of the state-dependent ones'.
+    /// state, or the batch mean of the state-dependent ones' (gSDE's, the categoricals').
     pub fn mean_entropy(&self) -> Tensor<1> {
         match self {
             ActionDistribution::Gaussian(dist) => dist.entropy(),

@@ -14,8 +14,9 @@
 //! - [`MultiCategorical`] for MultiDiscrete(nvec), independent categoricals over consecutive
 //!   slices of the logits: log π(a|s) = Σ_i log π_i(a_i|s), H = Σ_i H_i.
 //!
-//! The actor's head follows the env's action space: [`DiagGaussian`] for Box, a
-//! [`MultiCategorical`] (one component for Discrete) otherwise ([`ActionDistribution`]).
+//! The actor's head follows the env's action space: [`DiagGaussian`] (or, with `sde`,
+//! [`StateDependentGaussian`]) for Box, a [`MultiCategorical`] (one component for Discrete)
+//! otherwise ([`ActionDistribution`]).
 //!
 //! Both categoricals take an optional action mask (`false` = not allowed): masked logits become
 //! [`MASKED_LOGIT`] before the softmax, so masked actions have probability 0, are never the
