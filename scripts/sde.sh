@@ -2,7 +2,8 @@
 # The gSDE results of docs/results.md, on 5 seeds each (`cinder sweep`, one run at a time):
 # configs/ppo_mountaincarcontinuous_sde.toml with gSDE and with it off (`nn.sde = false`),
 # rl-baselines3-zoo's gSDE setting for Pendulum-v1 (configs/ppo_pendulum_sde.toml), and
-# configs/ppo_pendulum.toml against configs/ppo_pendulum_tuned.toml (the same with gSDE); each
+# configs/ppo_pendulum.toml and configs/a2c_pendulum.toml against their `_tuned` versions (the
+# same with gSDE); each
 # `cinder report` table, the Pendulum runs' regret against optimal control on the fixed set
 # (data/pendulum_yardstick.json), and a learning-curve plot per env into docs/sde/.
 # Resumable: finished runs are kept.
@@ -25,11 +26,14 @@ sweep mcc_no_sde ppo_mountaincarcontinuous_sde --set nn.sde=false
 sweep pendulum_sde ppo_pendulum_sde
 sweep pendulum_shipped ppo_pendulum
 sweep pendulum_tuned ppo_pendulum_tuned
-for name in mcc_sde mcc_no_sde pendulum_sde pendulum_shipped pendulum_tuned; do
+sweep a2c_pendulum a2c_pendulum
+sweep a2c_pendulum_tuned a2c_pendulum_tuned
+for name in mcc_sde mcc_no_sde pendulum_sde pendulum_shipped pendulum_tuned a2c_pendulum \
+    a2c_pendulum_tuned; do
     echo "## $name"
     "$cinder" report "$out/$name"
 done
-for name in pendulum_sde pendulum_shipped pendulum_tuned; do
+for name in pendulum_sde pendulum_shipped pendulum_tuned a2c_pendulum a2c_pendulum_tuned; do
     echo "## $name: mean regret per seed on the fixed set (final policies)"
     for run in "$out/$name"/base/s*; do
         "$cinder" eval --checkpoint "$run/last" --seed 777 --episodes 100 \
