@@ -5,8 +5,8 @@
 use rand_chacha::ChaCha8Rng;
 
 use super::mujoco::{
-    MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, XyProgress, normal_noise,
-    obs_state_from, step_in_plane, sum_of_squares, uniform_noise, xy_progress_info,
+    CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, XyProgress,
+    normal_noise, obs_state_from, step_in_plane, sum_of_squares, uniform_noise, xy_progress_info,
 };
 
 const CTRL_COST_WEIGHT: f64 = 0.5;
@@ -57,6 +57,7 @@ impl MujocoTask for AntTask {
     const FRAME_SKIP: usize = 5;
     const MAX_EPISODE_STEPS: usize = 1000;
     const OBS_DIM: usize = 27;
+    const CAMERA: CameraConfig = CameraConfig { distance: Some(4.0), ..CameraConfig::NONE };
     const BODIES: &'static [(&'static str, usize)] = &[("torso", TORSO)];
 
     /// The step's progress in the plane and its control cost.

@@ -5,8 +5,8 @@
 use rand_chacha::ChaCha8Rng;
 
 use super::mujoco::{
-    MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, XProgress, normal_noise,
-    obs_state_from, step_along_x, sum_of_squares, uniform_noise, x_progress_info,
+    CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, XProgress,
+    normal_noise, obs_state_from, step_along_x, sum_of_squares, uniform_noise, x_progress_info,
 };
 
 const FORWARD_REWARD_WEIGHT: f64 = 1.0;
@@ -37,6 +37,7 @@ impl MujocoTask for HalfCheetahTask {
     const FRAME_SKIP: usize = 5;
     const MAX_EPISODE_STEPS: usize = 1000;
     const OBS_DIM: usize = 17;
+    const CAMERA: CameraConfig = CameraConfig { distance: Some(4.0), ..CameraConfig::NONE };
 
     /// The step's progress along x and its control cost.
     type Info = (XProgress, f64);

@@ -5,8 +5,8 @@
 use rand_chacha::ChaCha8Rng;
 
 use super::mujoco::{
-    MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, XProgress, obs_without_x,
-    step_along_x, sum_of_squares, uniform_reset, x_progress_info,
+    CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, XProgress,
+    obs_without_x, step_along_x, sum_of_squares, uniform_reset, x_progress_info,
 };
 
 const FORWARD_REWARD_WEIGHT: f64 = 1.0;
@@ -56,6 +56,12 @@ impl MujocoTask for HopperTask {
     const FRAME_SKIP: usize = 4;
     const MAX_EPISODE_STEPS: usize = 1000;
     const OBS_DIM: usize = 11;
+    const CAMERA: CameraConfig = CameraConfig {
+        trackbodyid: Some(2),
+        distance: Some(3.0),
+        lookat: Some([0.0, 0.0, 1.15]),
+        elevation: Some(-20.0),
+    };
 
     type Info = XProgress;
 

@@ -5,7 +5,7 @@
 use rand_chacha::ChaCha8Rng;
 
 use super::mujoco::{
-    MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, XyProgress,
+    CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, XyProgress,
     obs_state_and_body_dynamics, pairwise_sum, step_in_plane, sum_of_squares, uniform_reset,
     xy_progress_info,
 };
@@ -55,6 +55,12 @@ impl MujocoTask for HumanoidTask {
     const FRAME_SKIP: usize = 5;
     const MAX_EPISODE_STEPS: usize = 1000;
     const OBS_DIM: usize = 376;
+    const CAMERA: CameraConfig = CameraConfig {
+        trackbodyid: Some(1),
+        distance: Some(4.0),
+        lookat: Some([0.0, 0.0, 2.0]),
+        elevation: Some(-20.0),
+    };
 
     /// The step's progress in the plane and its control cost.
     type Info = (XyProgress, f64);

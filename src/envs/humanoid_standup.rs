@@ -6,8 +6,8 @@
 use rand_chacha::ChaCha8Rng;
 
 use super::mujoco::{
-    MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, obs_state_and_body_dynamics,
-    sum_of_squares, uniform_reset,
+    CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition,
+    obs_state_and_body_dynamics, sum_of_squares, uniform_reset,
 };
 
 const CTRL_COST_WEIGHT: f64 = 0.1;
@@ -43,6 +43,12 @@ impl MujocoTask for HumanoidStandupTask {
     const FRAME_SKIP: usize = 5;
     const MAX_EPISODE_STEPS: usize = 1000;
     const OBS_DIM: usize = 376;
+    const CAMERA: CameraConfig = CameraConfig {
+        trackbodyid: Some(1),
+        distance: Some(4.0),
+        lookat: Some([0.0, 0.0, 0.8925]),
+        elevation: Some(-20.0),
+    };
 
     /// `(reward_linup, quad_ctrl_cost, quad_impact_cost)`.
     type Info = (f64, f64, f64);

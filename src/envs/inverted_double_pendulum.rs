@@ -6,7 +6,8 @@
 use rand_chacha::ChaCha8Rng;
 
 use super::mujoco::{
-    MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, clipped, normal_noise, uniform_noise,
+    CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, clipped, normal_noise,
+    uniform_noise,
 };
 
 /// Reward for staying up, before the penalties.
@@ -50,6 +51,12 @@ impl MujocoTask for InvertedDoublePendulumTask {
     const FRAME_SKIP: usize = 5;
     const MAX_EPISODE_STEPS: usize = 1000;
     const OBS_DIM: usize = 11;
+    const CAMERA: CameraConfig = CameraConfig {
+        trackbodyid: Some(0),
+        distance: Some(4.1225),
+        lookat: Some([0.0, 0.0, 0.12250000000000005]),
+        elevation: None,
+    };
 
     type Info = ();
 

@@ -3,7 +3,9 @@
 
 use rand_chacha::ChaCha8Rng;
 
-use super::mujoco::{MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, uniform_reset};
+use super::mujoco::{
+    CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, uniform_reset,
+};
 
 /// Reward of every step, the terminating one included.
 const ALIVE_REWARD: f64 = 1.0;
@@ -39,6 +41,8 @@ impl MujocoTask for InvertedPendulumTask {
     const FRAME_SKIP: usize = 2;
     const MAX_EPISODE_STEPS: usize = 1000;
     const OBS_DIM: usize = 4;
+    const CAMERA: CameraConfig =
+        CameraConfig { trackbodyid: Some(0), distance: Some(2.04), ..CameraConfig::NONE };
 
     type Info = ();
 

@@ -329,20 +329,24 @@ pub struct EnvEntry {
     pub render: Option<render::RenderEntry>,
 }
 
-/// The registry entry of a MuJoCo task (a [`mujoco::MujocoTask`] type), which needs the
-/// `mujoco` feature: without it the task's path is never resolved.
+/// The registry entry of a MuJoCo task (a [`mujoco::MujocoTask`] type) drawn at `$fps` frames
+/// a second, which needs the `mujoco` feature: without it the task's path is never resolved.
 macro_rules! mujoco_entry {
-    ($id:literal, $task:ty) => {
-        mujoco_entry!($id, $task, None)
-    };
-    ($id:literal, $task:ty, $render:expr) => {
+    ($id:literal, $task:ty, $fps:expr) => {
         EnvEntry {
             id: $id,
             #[cfg(feature = "mujoco")]
             build: EnvBuild::Ready(mujoco::MujocoEnv::<$task>::make_many),
             #[cfg(not(feature = "mujoco"))]
             build: EnvBuild::FeatureDisabled("mujoco"),
-            render: $render,
+            render: render::render_entry!(
+                480,
+                480,
+                $fps,
+                "mujoco and render",
+                all(feature = "render", feature = "mujoco"),
+                render::mujoco::MujocoScene::<$task>::make
+            ),
         }
     };
 }
@@ -414,31 +418,22 @@ pub const REGISTRY: &[EnvEntry] = &[
             render::mountain_car::MountainCarScene::make_continuous
         ),
     },
-    // Rendered frames: 480 × 480; dt = 0.002 s × frame_skip 4 is 125 steps a second.
-    mujoco_entry!(
-        "Walker2d-v4",
-        walker2d::Walker2dTask,
-        render::render_entry!(
-            480,
-            480,
-            125.0,
-            "mujoco and render",
-            all(feature = "render", feature = "mujoco"),
-            render::walker2d::Walker2dScene::make
-        )
-    ),
-    mujoco_entry!("Hopper-v4", hopper::HopperTask),
-    mujoco_entry!("HalfCheetah-v4", half_cheetah::HalfCheetahTask),
-    mujoco_entry!("Swimmer-v4", swimmer::SwimmerTask),
-    mujoco_entry!("InvertedPendulum-v4", inverted_pendulum::InvertedPendulumTask),
+    // Gymnasium's MuJoCo frames are 480 × 480 at `render_fps`, one frame a step: 1 / (the
+    // model's timestep × frame_skip), rounded (Humanoid: 1 / (0.003 s × 5) is 66.7, so 67).
+    mujoco_entry!("Walker2d-v4", walker2d::Walker2dTask, 125.0),
+    mujoco_entry!("Hopper-v4", hopper::HopperTask, 125.0),
+    mujoco_entry!("HalfCheetah-v4", half_cheetah::HalfCheetahTask, 20.0),
+    mujoco_entry!("Swimmer-v4", swimmer::SwimmerTask, 25.0),
+    mujoco_entry!("InvertedPendulum-v4", inverted_pendulum::InvertedPendulumTask, 25.0),
     mujoco_entry!(
         "InvertedDoublePendulum-v4",
-        inverted_double_pendulum::InvertedDoublePendulumTask
+        inverted_double_pendulum::InvertedDoublePendulumTask,
+        20.0
     ),
-    mujoco_entry!("Reacher-v4", reacher::ReacherTask),
-    mujoco_entry!("Ant-v4", ant::AntTask),
-    mujoco_entry!("Humanoid-v4", humanoid::HumanoidTask),
-    mujoco_entry!("HumanoidStandup-v4", humanoid_standup::HumanoidStandupTask),
+    mujoco_entry!("Reacher-v4", reacher::ReacherTask, 50.0),
+    mujoco_entry!("Ant-v4", ant::AntTask, 20.0),
+    mujoco_entry!("Humanoid-v4", humanoid::HumanoidTask, 67.0),
+    mujoco_entry!("HumanoidStandup-v4", humanoid_standup::HumanoidStandupTask, 67.0),
 ];
 
 /// `n` default-constructed copies of `E`.

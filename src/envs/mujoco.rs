@@ -51,6 +51,9 @@ pub trait MujocoTask: Copy + fmt::Debug + Send + Sync + 'static {
     /// Bodies the task reads by index, with the names Gymnasium reads them by (e.g. Ant's
     /// `("torso", 1)`): loading the model checks that each name has that index.
     const BODIES: &'static [(&'static str, usize)] = &[];
+    /// Gymnasium's `DEFAULT_CAMERA_CONFIG` of the env, which its `rgb_array` frames are drawn
+    /// with ([`render`](super::render)).
+    const CAMERA: CameraConfig = CameraConfig::NONE;
 
     /// What a step reports through [`Env::info`], kept in snapshots.
     type Info: Copy + fmt::Debug + Send + Sync + Serialize + DeserializeOwned;
@@ -67,6 +70,27 @@ pub trait MujocoTask: Copy + fmt::Debug + Send + Sync + 'static {
 
     /// The named values of a step's info, in Gymnasium's order.
     fn info(info: &Self::Info) -> Vec<(&'static str, f64)>;
+}
+
+/// The fields of MuJoCo's free camera that an env's `DEFAULT_CAMERA_CONFIG` sets in Gymnasium
+/// (`mujoco_rendering.py`, `_set_cam_config`), after the viewer has aimed the camera at the
+/// median geom position from `model.stat.extent` away. `None` leaves a field as that left it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CameraConfig {
+    /// `trackbodyid`: read by tracking cameras only, so by none of Gymnasium's frames.
+    pub trackbodyid: Option<i32>,
+    /// `distance` from `lookat`.
+    pub distance: Option<f64>,
+    /// `lookat` point.
+    pub lookat: Option<[f64; 3]>,
+    /// `elevation` in degrees.
+    pub elevation: Option<f64>,
+}
+
+impl CameraConfig {
+    /// No field set (an env without `DEFAULT_CAMERA_CONFIG`).
+    pub const NONE: CameraConfig =
+        CameraConfig { trackbodyid: None, distance: None, lookat: None, elevation: None };
 }
 
 /// What a task's [`MujocoTask::step`] decides: the core adds the time limit and truncation.

@@ -6,7 +6,8 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
 use super::mujoco::{
-    MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, norm, sum_of_squares, uniform_noise,
+    CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, norm, sum_of_squares,
+    uniform_noise,
 };
 
 /// Reset noise of the arm's two joint angles: U(-scale, scale)...
@@ -52,6 +53,7 @@ impl MujocoTask for ReacherTask {
     const FRAME_SKIP: usize = 2;
     const MAX_EPISODE_STEPS: usize = 50;
     const OBS_DIM: usize = 11;
+    const CAMERA: CameraConfig = CameraConfig { trackbodyid: Some(0), ..CameraConfig::NONE };
     const BODIES: &'static [(&'static str, usize)] =
         &[("fingertip", FINGERTIP), ("target", TARGET)];
 

@@ -7,8 +7,8 @@
 use rand_chacha::ChaCha8Rng;
 
 use super::mujoco::{
-    MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, XProgress, obs_without_x,
-    step_along_x, sum_of_squares, uniform_reset, x_progress_info,
+    CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, XProgress,
+    obs_without_x, step_along_x, sum_of_squares, uniform_reset, x_progress_info,
 };
 
 const FORWARD_REWARD_WEIGHT: f64 = 1.0;
@@ -53,6 +53,12 @@ impl MujocoTask for Walker2dTask {
     const FRAME_SKIP: usize = 4;
     const MAX_EPISODE_STEPS: usize = 1000;
     const OBS_DIM: usize = 17;
+    const CAMERA: CameraConfig = CameraConfig {
+        trackbodyid: Some(2),
+        distance: Some(4.0),
+        lookat: Some([0.0, 0.0, 1.15]),
+        elevation: Some(-20.0),
+    };
 
     type Info = XProgress;
 

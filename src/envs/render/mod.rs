@@ -14,12 +14,12 @@ pub(super) mod acrobot;
 pub(super) mod cartpole;
 #[cfg(feature = "render")]
 pub(super) mod mountain_car;
+#[cfg(all(feature = "render", feature = "mujoco"))]
+pub mod mujoco;
 #[cfg(feature = "render")]
 pub(super) mod pendulum;
 #[cfg(feature = "render")]
 mod pygame;
-#[cfg(all(feature = "render", feature = "mujoco"))]
-pub(super) mod walker2d;
 
 use std::fmt;
 

@@ -55,9 +55,9 @@ pub struct RenderArgs {
     /// play at most 30 per second.
     #[arg(long, value_name = "F")]
     fps: Option<f64>,
-    /// Walker2d-v4: draw with a 1024-pixel shadow map and no multisampling instead of
-    /// Gymnasium's 4096 pixels and 4 samples, about three times as fast (0.12 / 255 mean
-    /// difference from Gymnasium's frame; docs/benchmarks.md).
+    /// MuJoCo envs: draw with a 1024-pixel shadow map and no multisampling instead of
+    /// Gymnasium's 4096 pixels and 4 samples, about three times as fast on Walker2d-v4
+    /// (0.04-0.37 / 255 mean difference from Gymnasium's frames; docs/benchmarks.md).
     #[arg(long)]
     fast: bool,
     /// OUT.gif, OUT.mp4 (encoded by ffmpeg) or DIR/ (numbered PNG frames).

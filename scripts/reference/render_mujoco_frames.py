@@ -1,0 +1,96 @@
+"""Renders Gymnasium 1.1.1's `rgb_array` frame of one recorded state of every MuJoCo env, the
+references that cinder's MuJoCo frames are compared with (src/envs/render/mujoco.rs, test
+`every_mujoco_env_frame_matches_gymnasium`).
+
+Each state is step STEP (or the trace's middle step, if shorter) of a committed trace, set with
+`env.unwrapped.set_state(qpos, qvel)` (which runs mj_forward) on
+`gymnasium.make(id, render_mode="rgb_array")` (480 x 480, Gymnasium's default camera of the env),
+before the env's first `render()`: envs without a "track" camera aim Gymnasium's free camera at
+the median geom position of the first frame drawn. Writes tests/fixtures/mujoco_frames/<name>.png
+and <name>.json (the id, the trace, the step and the state).
+
+It also prints, per env, how far a frame rendered right after `env.step` is from the frame of
+the same state after `set_state`: Gymnasium renders MjData as mj_step leaves it, whose body poses
+are those of the last substep's start.
+
+Usage (from the repo root; MUJOCO_GL=egl renders headless on Mesa's software EGL):
+    py="$(scripts/reference/venv.sh)"
+    MUJOCO_GL=egl "$py" scripts/reference/render_mujoco_frames.py
+"""
+
+import json
+import os
+import sys
+
+import gymnasium as gym
+import numpy as np
+from PIL import Image
+
+STEP = 30
+OUT = "tests/fixtures/mujoco_frames"
+# (file name, Gymnasium id, trace): traces long enough to hold a moving state.
+FRAMES = [
+    ("walker2d", "Walker2d-v4", "walker2d_04_sinusoid_seed47.jsonl"),
+    ("hopper", "Hopper-v4", "hopper_01_random_uniform_seed17.jsonl"),
+    ("halfcheetah", "HalfCheetah-v4", "halfcheetah_00_random_uniform_seed5.jsonl"),
+    ("swimmer", "Swimmer-v4", "swimmer_00_random_uniform_seed5.jsonl"),
+    ("invertedpendulum", "InvertedPendulum-v4", "invertedpendulum_03_lqr_seed53.jsonl"),
+    (
+        "inverteddoublependulum",
+        "InvertedDoublePendulum-v4",
+        "inverteddoublependulum_03_lqr_seed53.jsonl",
+    ),
+    ("reacher", "Reacher-v4", "reacher_00_random_uniform_seed5.jsonl"),
+    ("ant", "Ant-v4", "ant_04_half_range_uniform_seed29.jsonl"),
+    ("humanoid", "Humanoid-v4", "humanoid_04_zeros_seed53.jsonl"),
+    ("humanoidstandup", "HumanoidStandup-v4", "humanoidstandup_00_random_uniform_seed5.jsonl"),
+]
+
+
+def render_one(name, env_id, trace):
+    path = os.path.join("tests/fixtures", trace)
+    with open(path) as f:
+        lines = [json.loads(line) for line in f]
+    header, steps = lines[0], lines[1:]
+    step = min(STEP, len(steps) // 2)
+    record = steps[step]
+    env = gym.make(env_id, render_mode="rgb_array")
+    env.reset(seed=header["seed"])
+    env.unwrapped.set_state(np.array(record["qpos"]), np.array(record["qvel"]))
+    frame = env.render()
+    Image.fromarray(frame).save(os.path.join(OUT, name + ".png"), optimize=True)
+    state = {
+        "env": env_id,
+        "trace": path,
+        "t": record["t"],
+        "qpos": record["qpos"],
+        "qvel": record["qvel"],
+    }
+    with open(os.path.join(OUT, name + ".json"), "w") as f:
+        json.dump(state, f)
+        f.write("\n")
+
+    # A frame right after a step, against the frame of the state that step reached.
+    env.step(np.array(steps[step + 1]["action"]))
+    stepped = env.render().astype(np.int32)
+    u = env.unwrapped
+    u.set_state(u.data.qpos.copy(), u.data.qvel.copy())
+    forwarded = env.render().astype(np.int32)
+    diff = np.abs(stepped - forwarded).mean()
+    env.close()
+    print(
+        f"{env_id}: wrote {OUT}/{name}.png ({frame.shape[1]}x{frame.shape[0]}, step {record['t']});"
+        f" after env.step vs after set_state: mean |diff| = {diff:.3f} / 255"
+    )
+
+
+def main():
+    if os.environ.get("MUJOCO_GL") != "egl":
+        sys.exit("set MUJOCO_GL=egl (headless rendering on EGL), as the usage line says")
+    os.makedirs(OUT, exist_ok=True)
+    for name, env_id, trace in FRAMES:
+        render_one(name, env_id, trace)
+
+
+if __name__ == "__main__":
+    main()

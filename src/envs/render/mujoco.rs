@@ -1,0 +1,267 @@
+//! MuJoCo envs drawn by MuJoCo's own renderer (mujoco-rs's `MjRenderer`, offscreen on EGL), set
+//! up as Gymnasium 1.1.1's `rgb_array` mode sets it up (`mujoco_env.py`,
+//! `mujoco_rendering.py`):
+//!
+//! - the offscreen buffer is resized to the frame (`model.vis.global_.offwidth/offheight`);
+//! - no camera is named, so Gymnasium looks for the model's `"track"` camera. Where there is one
+//!   (Walker2d, Hopper, HalfCheetah, Swimmer, Ant, Humanoid, HumanoidStandup; `mode="trackcom"`
+//!   in their XML) it renders from it as a fixed camera (`mjCAMERA_FIXED`). Where there is none
+//!   (InvertedPendulum, InvertedDoublePendulum, Reacher) it renders from the free camera, which
+//!   its viewer aims when it is made, at the first frame: `lookat` the per-axis median of
+//!   `geom_xpos`, `distance` the model's `stat.extent`, azimuth and elevation MuJoCo's defaults;
+//! - then the env's `DEFAULT_CAMERA_CONFIG` ([`CameraConfig`]) sets fields of that free camera,
+//!   which a fixed camera does not read;
+//! - default visual options and every geom category, as `mjv_updateScene(..., mjCAT_ALL)`.
+//!
+//! The scene is drawn from the state (qpos ++ qvel) after `mj_forward`, as after Gymnasium's
+//! `set_state`. Right after `env.step`, Gymnasium's `MjData` holds body poses computed at the
+//! start of the last of the step's `mj_step`s, so frames of a stepped episode can differ from
+//! Gymnasium's by that much motion: from 0.000 / 255 mean absolute difference per channel
+//! (Hopper, the pendulums, Reacher, Humanoid) to 9.4 / 255 (HalfCheetah, whose camera follows
+//! the body) on the step after each fixture's state
+//! (`scripts/reference/render_mujoco_frames.py` prints it). The fixtures' own frames are
+//! Gymnasium's (test `every_mujoco_env_frame_matches_gymnasium`).
+
+use std::marker::PhantomData;
+use std::sync::Arc;
+
+use mujoco_rs::prelude::{MjData, MjModel, MjtCamera, MjtObjBase, MjvCamera};
+use mujoco_rs::renderer::MjRenderer;
+
+use super::{Frame, RenderError, Scene, SceneOptions, boxed};
+use crate::envs::mujoco::{CameraConfig, MujocoModel, MujocoTask};
+
+/// Side of the shadow map of `--fast` frames (Gymnasium's, the models', is 4096): the shadow
+/// pass is most of the software renderer's time.
+pub const FAST_SHADOW_SIZE: i32 = 1024;
+
+/// Draws the states of the MuJoCo task `T` with MuJoCo.
+pub struct MujocoScene<T: MujocoTask> {
+    data: MjData<Arc<MjModel>>,
+    renderer: MjRenderer,
+    /// The free camera is aimed at the first frame drawn, as Gymnasium's viewer is made then.
+    aimed: bool,
+    task: PhantomData<T>,
+}
+
+impl<T: MujocoTask> MujocoScene<T> {
+    /// Opens MuJoCo's offscreen renderer for `width × height` frames of the task's model;
+    /// `fast` draws with a [`FAST_SHADOW_SIZE`] shadow map and no multisampling.
+    pub fn new(width: u32, height: u32, fast: bool) -> Result<Self, RenderError> {
+        let backend = |e: String| RenderError::Backend(e);
+        let mut model = MujocoModel::<T>::load_default()
+            .map_err(|e| backend(e.to_string()))?
+            .mj_model()
+            .clone();
+        let to_int =
+            |n: u32| i32::try_from(n).map_err(|_| RenderError::FrameSize { width, height });
+        model.vis_mut().global.offwidth = to_int(width)?;
+        model.vis_mut().global.offheight = to_int(height)?;
+        if fast {
+            model.vis_mut().quality.shadowsize = FAST_SHADOW_SIZE;
+            model.vis_mut().quality.offsamples = 0;
+        }
+        let track = model.name_to_id(MjtObjBase::mjOBJ_CAMERA, "track");
+        let camera = match track {
+            Some(id) => MjvCamera {
+                type_: MjtCamera::mjCAMERA_FIXED as i32,
+                fixedcamid: id as i32,
+                ..MjvCamera::default()
+            },
+            None => MjvCamera {
+                type_: MjtCamera::mjCAMERA_FREE as i32,
+                fixedcamid: -1,
+                ..MjvCamera::default()
+            },
+        };
+        let model = Arc::new(model);
+        let renderer = MjRenderer::builder()
+            .width(width)
+            .height(height)
+            .camera(camera)
+            .build(&model)
+            .map_err(|e| {
+                backend(format!(
+                    "no EGL device for MuJoCo's offscreen renderer ({e}): run \
+                     scripts/setup_render.sh to install Mesa's software EGL"
+                ))
+            })?;
+        Ok(MujocoScene { data: MjData::new(model), renderer, aimed: false, task: PhantomData })
+    }
+
+    /// The scene of a registry entry.
+    pub fn make(options: &SceneOptions) -> Result<Box<dyn Scene>, RenderError> {
+        boxed(Self::new(options.width, options.height, options.fast))
+    }
+
+    /// Gymnasium's `OffScreenViewer._init_camera` on the current data, then the env's
+    /// `_set_cam_config`; the camera's type stays what `new` chose.
+    fn aim(&mut self) {
+        let extent = self.data.model().ffi().stat.extent;
+        let positions = self.data.geom_xpos();
+        let camera = self.renderer.camera_mut();
+        for (axis, lookat) in camera.lookat.iter_mut().enumerate() {
+            *lookat = median(positions.iter().map(|p| p[axis]).collect());
+        }
+        camera.distance = extent;
+        let CameraConfig { trackbodyid, distance, lookat, elevation } = T::CAMERA;
+        if let Some(id) = trackbodyid {
+            camera.trackbodyid = id;
+        }
+        if let Some(distance) = distance {
+            camera.distance = distance;
+        }
+        if let Some(lookat) = lookat {
+            camera.lookat = lookat;
+        }
+        if let Some(elevation) = elevation {
+            camera.elevation = elevation;
+        }
+    }
+}
+
+/// NumPy's `median`: the middle value, or the mean of the two middle values.
+fn median(mut values: Vec<f64>) -> f64 {
+    values.sort_by(f64::total_cmp);
+    let n = values.len();
+    if n % 2 == 1 { values[n / 2] } else { (values[n / 2 - 1] + values[n / 2]) / 2.0 }
+}
+
+impl<T: MujocoTask> Scene for MujocoScene<T> {
+    fn draw(
+        &mut self,
+        state: &[f64],
+        _action: Option<&[f64]>,
+        out: &mut Frame,
+    ) -> Result<(), RenderError> {
+        let nq = self.data.qpos().len();
+        let nv = self.data.qvel().len();
+        if state.len() != nq + nv {
+            let (expected, got) = (nq + nv, state.len());
+            return Err(RenderError::State { env: T::ID, expected, got });
+        }
+        self.data.qpos_mut().copy_from_slice(&state[..nq]);
+        self.data.qvel_mut().copy_from_slice(&state[nq..]);
+        self.data.forward();
+        if !self.aimed {
+            self.aim();
+            self.aimed = true;
+        }
+        let failed = |e: mujoco_rs::renderer::RendererError| {
+            RenderError::Backend(format!("MuJoCo rendering failed: {e}"))
+        };
+        self.renderer.sync_data(&mut self.data).map_err(failed)?;
+        self.renderer.render().map_err(failed)?;
+        let rgb = self.renderer.rgb_flat().ok_or_else(|| {
+            RenderError::Backend("MuJoCo's renderer returned no RGB image".into())
+        })?;
+        out.rgb.copy_from_slice(rgb);
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use super::*;
+    use crate::envs::{REGISTRY, find_env};
+
+    /// Gymnasium's frame of a recorded state of `name` (scripts/reference/render_mujoco_frames.py),
+    /// its env id and the state, as `[qpos ++ qvel]`.
+    fn gymnasium_frame(name: &str) -> (Vec<u8>, String, Vec<f64>) {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/mujoco_frames");
+        let file = std::fs::File::open(dir.join(format!("{name}.png"))).unwrap();
+        let mut reader = png::Decoder::new(std::io::BufReader::new(file)).read_info().unwrap();
+        let mut rgb = vec![0; reader.output_buffer_size().unwrap()];
+        let info = reader.next_frame(&mut rgb).unwrap();
+        assert_eq!((info.width, info.height, info.color_type), (480, 480, png::ColorType::Rgb));
+        let json = std::fs::read_to_string(dir.join(format!("{name}.json"))).unwrap();
+        let json: serde_json::Value = serde_json::from_str(&json).unwrap();
+        let values = |key: &str| -> Vec<f64> {
+            json[key].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect()
+        };
+        let id = json["env"].as_str().unwrap().to_string();
+        (rgb, id, [values("qpos"), values("qvel")].concat())
+    }
+
+    /// Mean absolute difference per channel, in 1/255, of cinder's frame of the recorded state
+    /// from Gymnasium's, drawn by the scene the registry gives the env.
+    fn difference(name: &str, fast: bool) -> f64 {
+        let (reference, id, state) = gymnasium_frame(name);
+        let entry = find_env(&id).unwrap().render.unwrap();
+        assert_eq!((entry.width, entry.height), (480, 480), "{id}");
+        let options = SceneOptions { width: 480, height: 480, fast };
+        let mut scene = entry.scene(&id, &options).unwrap();
+        let mut image = Frame::new(480, 480);
+        scene.draw(&state, None, &mut image).unwrap();
+        let total: u64 =
+            image.rgb.iter().zip(&reference).map(|(&a, &b)| a.abs_diff(b) as u64).sum();
+        total as f64 / reference.len() as f64
+    }
+
+    /// The fixtures' names: every MuJoCo env of the registry has one.
+    const FRAMES: &[&str] = &[
+        "walker2d",
+        "hopper",
+        "halfcheetah",
+        "swimmer",
+        "invertedpendulum",
+        "inverteddoublependulum",
+        "reacher",
+        "ant",
+        "humanoid",
+        "humanoidstandup",
+    ];
+
+    #[test]
+    fn every_mujoco_env_frame_matches_gymnasium() {
+        let mut failures = Vec::new();
+        for name in FRAMES {
+            let (exact, fast) = (difference(name, false), difference(name, true));
+            println!(
+                "{name} frame vs Gymnasium's: mean |difference| {exact:.4} / 255, --fast {fast:.4} / 255"
+            );
+            if exact > 1.0 || fast > 1.0 {
+                failures.push(format!("{name}: {exact:.4} / 255, --fast {fast:.4} / 255"));
+            }
+        }
+        assert!(failures.is_empty(), "frames more than 1 / 255 from Gymnasium's: {failures:?}");
+        let drawn: Vec<String> = FRAMES.iter().map(|name| gymnasium_frame(name).1).collect();
+        let mujoco_ids: Vec<&str> = REGISTRY
+            .iter()
+            .filter(|entry| entry.id.ends_with("-v4") || entry.id.ends_with("-v5"))
+            .map(|entry| entry.id)
+            .collect();
+        for id in mujoco_ids {
+            assert!(drawn.iter().any(|d| d == id), "{id} has no Gymnasium frame to match");
+        }
+    }
+
+    /// Gymnasium's `render_fps`, `round(1 / dt)`, of task `T`'s model.
+    fn render_fps<T: MujocoTask>() -> f64 {
+        let model = MujocoModel::<T>::load_default().unwrap();
+        (1.0 / (model.mj_model().opt().timestep * T::FRAME_SKIP as f64)).round()
+    }
+
+    /// The registry's frame rate of each MuJoCo env is one frame a step, as Gymnasium's.
+    #[test]
+    fn frame_rates_are_one_frame_a_step() {
+        use crate::envs::*;
+        let fps = [
+            (Walker2dTask::ID, render_fps::<Walker2dTask>()),
+            (HopperTask::ID, render_fps::<HopperTask>()),
+            (HalfCheetahTask::ID, render_fps::<HalfCheetahTask>()),
+            (SwimmerTask::ID, render_fps::<SwimmerTask>()),
+            (InvertedPendulumTask::ID, render_fps::<InvertedPendulumTask>()),
+            (InvertedDoublePendulumTask::ID, render_fps::<InvertedDoublePendulumTask>()),
+            (ReacherTask::ID, render_fps::<ReacherTask>()),
+            (AntTask::ID, render_fps::<AntTask>()),
+            (HumanoidTask::ID, render_fps::<HumanoidTask>()),
+            (HumanoidStandupTask::ID, render_fps::<HumanoidStandupTask>()),
+        ];
+        for (id, fps) in fps {
+            assert_eq!(find_env(id).unwrap().render.unwrap().fps, fps, "{id}");
+        }
+    }
+}
