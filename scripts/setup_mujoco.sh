@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Installs what the MuJoCo envs need into .mujoco/ (git-ignored), idempotently:
 #   .mujoco/lib/libmujoco.so.3.17.0 (+ libmujoco.so)   the MuJoCo 3.17.0 library mujoco-rs 7 binds
-#   .mujoco/walker2d.xml, .mujoco/hopper.xml, ...        Gymnasium 1.1.1's v4 models (table below)
+#   .mujoco/walker2d.xml, .mujoco/hopper.xml, ...        Gymnasium 1.1.1's models of the v4 and v5 envs (table below)
 # Both come from PyPI wheels (mujoco==3.17.0, gymnasium==1.1.1) and are checked by sha256.
-# The v4 models are self-contained XML files: no meshes, no <include>, builtin textures only.
+# The models are self-contained XML files: no meshes, no <include>, builtin textures only.
 # A user's own MUJOCO_DYNAMIC_LINK_DIR is respected (then only the model is fetched), and a
 # system-wide MuJoCo 3.17.0 (pkg-config or the loader cache) is linked instead of downloaded.
 set -euo pipefail
@@ -11,9 +11,10 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 dest="$root/.mujoco"
 lib_sha=23496b023ee80fb61ab71167e94bc649f9941710fde96b18bb8204fb332523ad
-# Gymnasium 1.1.1's gymnasium/envs/mujoco/assets/NAME and its sha256 (v4 envs use these files).
+# Gymnasium 1.1.1's gymnasium/envs/mujoco/assets/NAME and its sha256 (the v4 and v5 envs' files).
 models=(
     "walker2d.xml ac13373c7ac9003a5311c4704b314ed11149b3dd7600bbc02770487300f9ad2d"
+    "walker2d_v5.xml 6bed53a6cc3ca73c4fe8ac3486d3b4228927264a6454f4ef16d3eed3c58bc09d"
     "hopper.xml 3ce93a055ffdcd83c0c701d2400768e40d2cbb9532f3c4ae33377c27f8b39f9e"
     "half_cheetah.xml 11797a5d69e8ac955e89ca6fdd3a0087f1c990094fda401ac51420de1b6c5494"
     "ant.xml cd5f83ef0ea35b0969e65d360c5bacd5b74ccaef6b27e4433b5168c605e3e2be"

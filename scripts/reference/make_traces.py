@@ -272,6 +272,12 @@ def hopper_cause(env):
     return "+".join(causes)
 
 
+def walker2d_cause(env):
+    z, angle = env.data.qpos[1:3]
+    c = [n for n, ok in (("z", 0.8 < z < 2.0), ("angle", -1.0 < angle < 1.0)) if not ok]
+    return "+".join(c)
+
+
 def ant_cause(env):
     state = env.state_vector()
     if not np.isfinite(state).all():
@@ -461,7 +467,32 @@ def suite():
             ),
         ],
     )
+    v5(s)
     return s
+
+
+def v5(s):
+    """The v5 envs at their default constructor arguments: the episodes of their v4 traces
+    (same seeds, patterns and starts), so that each v5 file has a v4 twin, plus Walker2d-v5's
+    own (v4's Walker2d traces come from the shared reference set)."""
+    s["Walker2d-v5"] = dict(
+        cause=walker2d_cause,
+        episodes=[
+            uniform_ep("random_uniform", 5, 1.0, 1.0),
+            uniform_ep("random_uniform", 17, 1.0, 1.0),
+            uniform_ep("out_of_range_uniform", 31, 1.0, 2.0),
+            ep(
+                "set_state_pd_stance",
+                61,
+                {"kp": 1.0, "kd": 0.05},
+                pd_hold(1.0, 0.05, 3, 3),
+                set_state=([0.0, 1.25, 0.05, -0.1, -0.2, 0.1, 0.1, -0.2, 0.1],
+                           [0.3, -0.1, 0.2, 0.5, -0.5, 0.3, -0.3, 0.5, -0.5]),
+            ),
+        ],
+    )
+    for v4 in ("Hopper-v4", "HalfCheetah-v4", "Swimmer-v4", "InvertedPendulum-v4"):
+        s[v4.replace("-v4", "-v5")] = s[v4]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -596,7 +627,9 @@ def replay(xml_path, frame_skip, header, steps, forward=True):
 
 
 def file_name(env_id, index, pattern, seed):
-    short = env_id.split("-")[0].lower()
+    """`hopper_00_...` for Hopper-v4 (and the classic envs), `hopper_v5_00_...` for Hopper-v5."""
+    name, version = env_id.split("-")
+    short = name.lower() if version != "v5" else f"{name.lower()}_v5"
     return f"{short}_{index:02d}_{pattern}_seed{seed}.jsonl"
 
 
@@ -640,12 +673,7 @@ def check_walker(ref_dir):
         [("random_uniform", 5, 1.0), ("random_uniform", 17, 1.0), ("random_uniform", 29, 1.0),
          ("out_of_range_uniform", 31, 2.0)]
     ):
-        def cause(env):
-            z, angle = env.data.qpos[1:3]
-            c = [n for n, ok in (("z", 0.8 < z < 2.0), ("angle", -1.0 < angle < 1.0)) if not ok]
-            return "+".join(c)
-
-        spec["cause"] = cause
+        spec["cause"] = walker2d_cause
         episode = uniform_ep(pattern, seed, 1.0, scale)
         header, steps, _, _ = record("Walker2d-v4", spec, episode)
         name = file_name("Walker2d-v4", i, pattern, seed)

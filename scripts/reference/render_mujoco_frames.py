@@ -44,6 +44,11 @@ FRAMES = [
     ("ant", "Ant-v4", "ant_04_half_range_uniform_seed29.jsonl"),
     ("humanoid", "Humanoid-v4", "humanoid_04_zeros_seed53.jsonl"),
     ("humanoidstandup", "HumanoidStandup-v4", "humanoidstandup_00_random_uniform_seed5.jsonl"),
+    ("walker2d_v5", "Walker2d-v5", "walker2d_v5_03_set_state_pd_stance_seed61.jsonl"),
+    ("hopper_v5", "Hopper-v5", "hopper_v5_01_random_uniform_seed17.jsonl"),
+    ("halfcheetah_v5", "HalfCheetah-v5", "halfcheetah_v5_00_random_uniform_seed5.jsonl"),
+    ("swimmer_v5", "Swimmer-v5", "swimmer_v5_00_random_uniform_seed5.jsonl"),
+    ("invertedpendulum_v5", "InvertedPendulum-v5", "invertedpendulum_v5_03_lqr_seed53.jsonl"),
 ]
 
 

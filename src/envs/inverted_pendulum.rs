@@ -29,7 +29,7 @@ pub type InvertedPendulum = MujocoEnv<InvertedPendulumTask>;
 pub type InvertedPendulumModel = MujocoModel<InvertedPendulumTask>;
 
 /// ...or the observation is not finite.
-fn has_fallen(obs: &[f64]) -> bool {
+pub(super) fn has_fallen(obs: &[f64]) -> bool {
     !obs.iter().all(|v| v.is_finite()) || obs[1].abs() > MAX_POLE_ANGLE
 }
 

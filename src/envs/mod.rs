@@ -12,8 +12,9 @@
 //!
 //! The MuJoCo envs, Gymnasium 1.1.1's v4 suite on the [`mujoco`] core — Walker2d-v4, Hopper-v4,
 //! HalfCheetah-v4, Swimmer-v4, InvertedPendulum-v4, InvertedDoublePendulum-v4, Reacher-v4,
-//! Ant-v4, Humanoid-v4 and HumanoidStandup-v4 — need the `mujoco` feature, on by
-//! default. It links MuJoCo 3.17.0 through mujoco-rs, whose build script finds the library in
+//! Ant-v4, Humanoid-v4 and HumanoidStandup-v4 — and the v5 envs, Walker2d-v5, Hopper-v5,
+//! HalfCheetah-v5, Swimmer-v5 and InvertedPendulum-v5 (at Gymnasium's default constructor
+//! arguments), need the `mujoco` feature, on by default. It links MuJoCo 3.17.0 through mujoco-rs, whose build script finds the library in
 //! `MUJOCO_DYNAMIC_LINK_DIR` (`scripts/setup_mujoco.sh` installs it into `.mujoco/lib` of this
 //! crate, and this crate's `.cargo/config.toml` points there for builds inside it). With
 //! `default-features = false` cinder needs no MuJoCo library and no environment variables:
@@ -47,7 +48,11 @@ mod classic_control;
 #[cfg(feature = "mujoco")]
 mod half_cheetah;
 #[cfg(feature = "mujoco")]
+mod half_cheetah_v5;
+#[cfg(feature = "mujoco")]
 mod hopper;
+#[cfg(feature = "mujoco")]
+mod hopper_v5;
 #[cfg(feature = "mujoco")]
 mod humanoid;
 #[cfg(feature = "mujoco")]
@@ -57,6 +62,8 @@ mod inverted_double_pendulum;
 #[cfg(feature = "mujoco")]
 mod inverted_pendulum;
 #[cfg(feature = "mujoco")]
+mod inverted_pendulum_v5;
+#[cfg(feature = "mujoco")]
 pub mod mujoco;
 mod pendulum;
 #[cfg(feature = "mujoco")]
@@ -65,9 +72,13 @@ pub mod render;
 mod space;
 #[cfg(feature = "mujoco")]
 mod swimmer;
+#[cfg(feature = "mujoco")]
+mod swimmer_v5;
 mod vec_env;
 #[cfg(feature = "mujoco")]
 mod walker2d;
+#[cfg(feature = "mujoco")]
+mod walker2d_v5;
 
 #[cfg(feature = "mujoco")]
 pub use ant::{Ant, AntModel, AntTask};
@@ -78,7 +89,11 @@ pub use classic_control::{
 #[cfg(feature = "mujoco")]
 pub use half_cheetah::{HalfCheetah, HalfCheetahModel, HalfCheetahTask};
 #[cfg(feature = "mujoco")]
+pub use half_cheetah_v5::{HalfCheetahV5, HalfCheetahV5Model, HalfCheetahV5Task};
+#[cfg(feature = "mujoco")]
 pub use hopper::{Hopper, HopperModel, HopperTask};
+#[cfg(feature = "mujoco")]
+pub use hopper_v5::{HopperV5, HopperV5Model, HopperV5Task};
 #[cfg(feature = "mujoco")]
 pub use humanoid::{Humanoid, HumanoidModel, HumanoidTask};
 #[cfg(feature = "mujoco")]
@@ -89,15 +104,23 @@ pub use inverted_double_pendulum::{
 };
 #[cfg(feature = "mujoco")]
 pub use inverted_pendulum::{InvertedPendulum, InvertedPendulumModel, InvertedPendulumTask};
+#[cfg(feature = "mujoco")]
+pub use inverted_pendulum_v5::{
+    InvertedPendulumV5, InvertedPendulumV5Model, InvertedPendulumV5Task,
+};
 pub use pendulum::Pendulum;
 #[cfg(feature = "mujoco")]
 pub use reacher::{Reacher, ReacherModel, ReacherTask};
 pub use space::{Action, ActionSpace};
 #[cfg(feature = "mujoco")]
 pub use swimmer::{Swimmer, SwimmerModel, SwimmerTask};
+#[cfg(feature = "mujoco")]
+pub use swimmer_v5::{SwimmerV5, SwimmerV5Model, SwimmerV5Task};
 pub use vec_env::{EpisodeEnd, SlotSnapshot, VecEnv, VecStep};
 #[cfg(feature = "mujoco")]
 pub use walker2d::{Walker2d, Walker2dModel, Walker2dTask};
+#[cfg(feature = "mujoco")]
+pub use walker2d_v5::{Walker2dV5, Walker2dV5Model, Walker2dV5Task};
 
 use std::fmt;
 
@@ -434,6 +457,12 @@ pub const REGISTRY: &[EnvEntry] = &[
     mujoco_entry!("Ant-v4", ant::AntTask, 20.0),
     mujoco_entry!("Humanoid-v4", humanoid::HumanoidTask, 67.0),
     mujoco_entry!("HumanoidStandup-v4", humanoid_standup::HumanoidStandupTask, 67.0),
+    // Gymnasium's recommended versions.
+    mujoco_entry!("Walker2d-v5", walker2d_v5::Walker2dV5Task, 125.0),
+    mujoco_entry!("Hopper-v5", hopper_v5::HopperV5Task, 125.0),
+    mujoco_entry!("HalfCheetah-v5", half_cheetah_v5::HalfCheetahV5Task, 20.0),
+    mujoco_entry!("Swimmer-v5", swimmer_v5::SwimmerV5Task, 25.0),
+    mujoco_entry!("InvertedPendulum-v5", inverted_pendulum_v5::InvertedPendulumV5Task, 25.0),
 ];
 
 /// `n` default-constructed copies of `E`.

@@ -399,6 +399,57 @@ pub fn x_progress_info(&(x_position, x_velocity): &XProgress) -> Vec<(&'static s
     vec![("x_position", x_position), ("x_velocity", x_velocity)]
 }
 
+/// The reward weights of a v5 planar walker (Walker2d-v5, Hopper-v5).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WalkerWeights {
+    /// `forward_reward_weight`.
+    pub forward: f64,
+    /// `ctrl_cost_weight`.
+    pub ctrl: f64,
+    /// `healthy_reward`: paid on healthy steps only (v4 paid it on the terminating step too).
+    pub healthy: f64,
+}
+
+/// The info of a v5 planar walker's step, in Gymnasium's order ([`WALKER_V5_INFO`]).
+pub type WalkerV5Info = [f64; 6];
+
+/// The names of a [`WalkerV5Info`].
+pub const WALKER_V5_INFO: [&str; 6] = [
+    "x_position",
+    "z_distance_from_origin",
+    "x_velocity",
+    "reward_forward",
+    "reward_ctrl",
+    "reward_survive",
+];
+
+/// A v5 planar walker's step (`walker2d_v5.py`, `hopper_v5.py`): forward speed plus the healthy
+/// reward while `is_healthy` holds, minus the control cost; terminated once it does not.
+pub fn walker_v5_step(
+    sim: &mut MujocoSim,
+    action: &[f64],
+    weights: WalkerWeights,
+    is_healthy: fn(&MujocoSim) -> bool,
+) -> Transition<WalkerV5Info> {
+    let (x_position, x_velocity) = step_along_x(sim, action);
+    let healthy = is_healthy(sim);
+    let forward_reward = weights.forward * x_velocity;
+    let healthy_reward = if healthy { weights.healthy } else { 0.0 };
+    let ctrl_cost = weights.ctrl * sum_of_squares(action);
+    let reward = (forward_reward + healthy_reward) - ctrl_cost;
+    let z_distance = sim.qpos()[1] - sim.init_qpos()[1];
+    let info = [x_position, z_distance, x_velocity, forward_reward, -ctrl_cost, healthy_reward];
+    Transition { reward, terminated: !healthy, info }
+}
+
+/// Names paired with their values, as [`MujocoTask::info`] returns them.
+pub fn named<const N: usize>(
+    names: &[&'static str; N],
+    values: &[f64; N],
+) -> Vec<(&'static str, f64)> {
+    names.iter().copied().zip(values.iter().copied()).collect()
+}
+
 /// `qpos[1..]` ++ `clip(qvel, ±velocity_clip)`: the observation of the planar walkers, which
 /// leaves out the x position so that the policy cannot depend on it.
 pub fn obs_without_x(sim: &MujocoSim, velocity_clip: f64) -> Vec<f64> {

@@ -85,8 +85,12 @@ pub fn traces(prefix: &str, env_id: &str, count: usize) -> Vec<Trace> {
         .expect("tests/fixtures")
         .map(|entry| entry.unwrap().path())
         .filter(|p| {
+            // `hopper_00_...` is Hopper-v4's, `hopper_v5_00_...` Hopper-v5's.
             let name = p.file_name().unwrap().to_string_lossy();
-            name.starts_with(&format!("{prefix}_")) && name.ends_with(".jsonl")
+            let numbered = name
+                .strip_prefix(&format!("{prefix}_"))
+                .is_some_and(|rest| rest.starts_with(|c: char| c.is_ascii_digit()));
+            numbered && name.ends_with(".jsonl")
         })
         .collect();
     paths.sort();

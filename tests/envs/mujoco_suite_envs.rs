@@ -1,5 +1,5 @@
-//! The Gymnasium 1.1.1 MuJoCo v4 suite beyond Hopper and Walker2d against Gymnasium 1.1.1 +
-//! MuJoCo 3.17.0: per env, every reference trace of `tests/fixtures/` replayed bit for bit from
+//! The Gymnasium 1.1.1 MuJoCo v4 suite beyond Hopper and Walker2d, and the v5 envs, against
+//! Gymnasium 1.1.1 + MuJoCo 3.17.0: per env, every reference trace of `tests/fixtures/` replayed bit for bit from
 //! its recorded state (by both start paths), the spec and model facts of
 //! `tests/fixtures/REFERENCE_SUITE.md`, and the reset distribution, checked statistically.
 
@@ -8,9 +8,10 @@ use crate::mujoco_suite::{
 };
 use cinder::envs::mujoco::{MujocoEnv, MujocoModel, MujocoTask};
 use cinder::envs::{
-    Action, ActionSpace, AntTask, Env, EnvError, HalfCheetahTask, HumanoidStandupTask,
-    HumanoidTask, InvertedDoublePendulumTask, InvertedPendulumTask, ReacherTask, SwimmerTask,
-    Walker2dTask, make_many,
+    Action, ActionSpace, AntTask, Env, EnvError, HalfCheetahTask, HalfCheetahV5Task, HopperV5Task,
+    HumanoidStandupTask, HumanoidTask, InvertedDoublePendulumTask, InvertedPendulumTask,
+    InvertedPendulumV5Task, ReacherTask, SwimmerTask, SwimmerV5Task, Walker2dTask, Walker2dV5Task,
+    make_many,
 };
 use mujoco_rs::prelude::MjtIntegrator;
 
@@ -258,6 +259,93 @@ suite_env!(
     }
 );
 
+// The v5 envs at their default constructor arguments.
+
+suite_env!(
+    walker2d_v5,
+    Walker2dV5Task,
+    Facts {
+        traces: ("walker2d_v5", 4),
+        obs_dim: 17,
+        action_bound: 1.0,
+        max_episode_steps: 1000,
+        frame_skip: 4,
+        timestep: 0.002,
+        integrator: MjtIntegrator::mjINT_RK4,
+        init_qpos: then_zeros(&[0.0, 1.25], 7),
+        reset_qpos: None,
+        reset_noise: uniform(18, 5e-3),
+    }
+);
+
+suite_env!(
+    hopper_v5,
+    HopperV5Task,
+    Facts {
+        traces: ("hopper_v5", 5),
+        obs_dim: 11,
+        action_bound: 1.0,
+        max_episode_steps: 1000,
+        frame_skip: 4,
+        timestep: 0.002,
+        integrator: MjtIntegrator::mjINT_RK4,
+        init_qpos: then_zeros(&[0.0, 1.25], 4),
+        reset_qpos: None,
+        reset_noise: uniform(12, 5e-3),
+    }
+);
+
+suite_env!(
+    half_cheetah_v5,
+    HalfCheetahV5Task,
+    Facts {
+        traces: ("halfcheetah_v5", 3),
+        obs_dim: 17,
+        action_bound: 1.0,
+        max_episode_steps: 1000,
+        frame_skip: 5,
+        timestep: 0.01,
+        integrator: MjtIntegrator::mjINT_EULER,
+        init_qpos: vec![0.0; 9],
+        reset_qpos: None,
+        reset_noise: [uniform(9, 0.1), normal(9, 0.1)].concat(),
+    }
+);
+
+suite_env!(
+    swimmer_v5,
+    SwimmerV5Task,
+    Facts {
+        traces: ("swimmer_v5", 3),
+        obs_dim: 8,
+        action_bound: 1.0,
+        max_episode_steps: 1000,
+        frame_skip: 4,
+        timestep: 0.01,
+        integrator: MjtIntegrator::mjINT_RK4,
+        init_qpos: vec![0.0; 5],
+        reset_qpos: None,
+        reset_noise: uniform(10, 0.1),
+    }
+);
+
+suite_env!(
+    inverted_pendulum_v5,
+    InvertedPendulumV5Task,
+    Facts {
+        traces: ("invertedpendulum_v5", 5),
+        obs_dim: 4,
+        action_bound: 3.0,
+        max_episode_steps: 1000,
+        frame_skip: 2,
+        timestep: 0.02,
+        integrator: MjtIntegrator::mjINT_RK4,
+        init_qpos: vec![0.0; 2],
+        reset_qpos: None,
+        reset_noise: uniform(4, 0.01),
+    }
+);
+
 #[test]
 fn walker2d_resets_as_gymnasium() {
     let mut env = MujocoEnv::<Walker2dTask>::new(&model());
@@ -292,5 +380,5 @@ fn unknown_env_ids_list_every_known_id() {
     for entry in cinder::envs::REGISTRY {
         assert!(message.contains(entry.id), "{} is missing from: {message}", entry.id);
     }
-    assert_eq!(cinder::envs::REGISTRY.len(), 15, "{message}");
+    assert_eq!(cinder::envs::REGISTRY.len(), 20, "{message}");
 }

@@ -84,7 +84,8 @@ fn walker2d_traces() -> Vec<Trace> {
         .map(|entry| entry.unwrap().path())
         .filter(|p| {
             let name = p.file_name().unwrap().to_string_lossy();
-            name.starts_with("walker2d_") && name.ends_with(".jsonl")
+            // Walker2d-v5's traces are `walker2d_v5_*`.
+            name.starts_with("walker2d_0") && name.ends_with(".jsonl")
         })
         .collect();
     paths.sort();

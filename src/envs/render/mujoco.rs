@@ -212,6 +212,11 @@ mod tests {
         "ant",
         "humanoid",
         "humanoidstandup",
+        "walker2d_v5",
+        "hopper_v5",
+        "halfcheetah_v5",
+        "swimmer_v5",
+        "invertedpendulum_v5",
     ];
 
     #[test]
@@ -259,6 +264,11 @@ mod tests {
             (AntTask::ID, render_fps::<AntTask>()),
             (HumanoidTask::ID, render_fps::<HumanoidTask>()),
             (HumanoidStandupTask::ID, render_fps::<HumanoidStandupTask>()),
+            (Walker2dV5Task::ID, render_fps::<Walker2dV5Task>()),
+            (HopperV5Task::ID, render_fps::<HopperV5Task>()),
+            (HalfCheetahV5Task::ID, render_fps::<HalfCheetahV5Task>()),
+            (SwimmerV5Task::ID, render_fps::<SwimmerV5Task>()),
+            (InvertedPendulumV5Task::ID, render_fps::<InvertedPendulumV5Task>()),
         ];
         for (id, fps) in fps {
             assert_eq!(find_env(id).unwrap().render.unwrap().fps, fps, "{id}");
