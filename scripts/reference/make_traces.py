@@ -491,7 +491,9 @@ def v5(s):
             ),
         ],
     )
-    for v4 in ("Hopper-v4", "HalfCheetah-v4", "Swimmer-v4", "InvertedPendulum-v4"):
+    for v4 in ("Hopper-v4", "HalfCheetah-v4", "Swimmer-v4", "InvertedPendulum-v4",
+               "InvertedDoublePendulum-v4", "Reacher-v4", "Ant-v4", "Humanoid-v4",
+               "HumanoidStandup-v4"):
         s[v4.replace("-v4", "-v5")] = s[v4]
 
 
@@ -552,6 +554,8 @@ def record(env_id, spec, episode):
         assert a32.dtype == np.float32 and a32.shape == (u.model.nu,)
         action = a32.astype(np.float64)
         obs, reward, terminated, truncated, info = env.step(action)
+        # Humanoid-v5's tendon arrays are views of MjData, which the next step overwrites.
+        info = {k: v.copy() if isinstance(v, np.ndarray) else v for k, v in info.items()}
         steps.append(
             {
                 "t": t,

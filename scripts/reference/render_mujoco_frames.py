@@ -49,6 +49,19 @@ FRAMES = [
     ("halfcheetah_v5", "HalfCheetah-v5", "halfcheetah_v5_00_random_uniform_seed5.jsonl"),
     ("swimmer_v5", "Swimmer-v5", "swimmer_v5_00_random_uniform_seed5.jsonl"),
     ("invertedpendulum_v5", "InvertedPendulum-v5", "invertedpendulum_v5_03_lqr_seed53.jsonl"),
+    (
+        "inverteddoublependulum_v5",
+        "InvertedDoublePendulum-v5",
+        "inverteddoublependulum_v5_03_lqr_seed53.jsonl",
+    ),
+    ("reacher_v5", "Reacher-v5", "reacher_v5_00_random_uniform_seed5.jsonl"),
+    ("ant_v5", "Ant-v5", "ant_v5_04_half_range_uniform_seed29.jsonl"),
+    ("humanoid_v5", "Humanoid-v5", "humanoid_v5_04_zeros_seed53.jsonl"),
+    (
+        "humanoidstandup_v5",
+        "HumanoidStandup-v5",
+        "humanoidstandup_v5_00_random_uniform_seed5.jsonl",
+    ),
 ]
 
 

@@ -38,13 +38,13 @@ pub type Ant = MujocoEnv<AntTask>;
 pub type AntModel = MujocoModel<AntTask>;
 
 /// The torso frame's position in the plane.
-fn torso_xy(sim: &MujocoSim) -> [f64; 2] {
+pub(super) fn torso_xy(sim: &MujocoSim) -> [f64; 2] {
     let [x, y, _] = sim.body_xpos(TORSO);
     [x, y]
 }
 
 /// Ant-v4's health test: a finite state with the torso's height in the closed range.
-fn is_healthy(qpos: &[f64], qvel: &[f64]) -> bool {
+pub(super) fn is_healthy(qpos: &[f64], qvel: &[f64]) -> bool {
     let z = qpos[2];
     qpos.iter().chain(qvel).all(|v| v.is_finite()) && HEALTHY_Z.0 <= z && z <= HEALTHY_Z.1
 }

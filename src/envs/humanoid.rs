@@ -39,7 +39,7 @@ pub type HumanoidModel = MujocoModel<HumanoidTask>;
 
 /// The centre of mass in the plane, Gymnasium's `mass_center`: `Σ mass_i xipos_i` (bodies in
 /// order, the world's included) over `np.sum(mass)` (pairwise).
-fn mass_center(sim: &MujocoSim) -> [f64; 2] {
+pub(super) fn mass_center(sim: &MujocoSim) -> [f64; 2] {
     let masses = sim.model().body_mass();
     let weighted = masses.iter().zip(sim.xipos()).map(|(m, p)| [m * p[0], m * p[1]]);
     let [x, y] = weighted.reduce(|s, w| [s[0] + w[0], s[1] + w[1]]).expect("the world body");

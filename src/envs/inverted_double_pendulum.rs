@@ -43,6 +43,38 @@ pub type InvertedDoublePendulum = MujocoEnv<InvertedDoublePendulumTask>;
 /// The InvertedDoublePendulum-v4 model (`inverted_double_pendulum.xml`), shared by all copies.
 pub type InvertedDoublePendulumModel = MujocoModel<InvertedDoublePendulumTask>;
 
+/// The cart's x, `sin` and `cos` of the two hinge angles, `clip(qvel, ±10)` and the first
+/// `constraint_forces` entries of `clip(qfrc_constraint, ±10)` (v4: all 3, v5: 1).
+pub(super) fn observe(sim: &MujocoSim, constraint_forces: usize) -> Vec<f64> {
+    let (cart, angles) = sim.qpos().split_first().expect("nq = 3");
+    let mut obs = Vec::with_capacity(6 + sim.qvel().len());
+    obs.push(*cart);
+    obs.extend(angles.iter().map(|a| a.sin()));
+    obs.extend(angles.iter().map(|a| a.cos()));
+    obs.extend(clipped(sim.qvel(), OBS_CLIP));
+    obs.extend(clipped(&sim.qfrc_constraint()[..constraint_forces], OBS_CLIP));
+    obs
+}
+
+/// A step's penalties, from the state it reached.
+pub(super) struct Penalties {
+    /// `0.01 x² + (y - 2)²` of the tip.
+    pub dist: f64,
+    /// `1e-3 v1² + 5e-3 v2²` of the hinges.
+    pub vel: f64,
+    /// The tip is at or below y = 1: the episode terminates.
+    pub fallen: bool,
+}
+
+/// The tip's distance penalty, the hinges' velocity penalty and whether it fell.
+pub(super) fn penalties(sim: &MujocoSim) -> Penalties {
+    let [x, _, y] = sim.site_xpos(TIP_SITE);
+    let dist = TIP_X_WEIGHT * (x * x) + (y - TIP_Y_TARGET) * (y - TIP_Y_TARGET);
+    let (v1, v2) = (sim.qvel()[1], sim.qvel()[2]);
+    let vel = VELOCITY_WEIGHTS.0 * (v1 * v1) + VELOCITY_WEIGHTS.1 * (v2 * v2);
+    Penalties { dist, vel, fallen: y <= MIN_TIP_Y }
+}
+
 impl MujocoTask for InvertedDoublePendulumTask {
     const ID: &'static str = "InvertedDoublePendulum-v4";
     const MODEL_FILE: &'static str = "inverted_double_pendulum.xml";
@@ -67,24 +99,14 @@ impl MujocoTask for InvertedDoublePendulumTask {
     }
 
     fn observe(sim: &MujocoSim) -> Vec<f64> {
-        let (cart, angles) = sim.qpos().split_first().expect("nq = 3");
-        let mut obs = Vec::with_capacity(Self::OBS_DIM);
-        obs.push(*cart);
-        obs.extend(angles.iter().map(|a| a.sin()));
-        obs.extend(angles.iter().map(|a| a.cos()));
-        obs.extend(clipped(sim.qvel(), OBS_CLIP));
-        obs.extend(clipped(sim.qfrc_constraint(), OBS_CLIP));
-        obs
+        observe(sim, 3)
     }
 
     fn step(sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
         sim.do_simulation(action);
-        let [x, _, y] = sim.site_xpos(TIP_SITE);
-        let dist_penalty = TIP_X_WEIGHT * (x * x) + (y - TIP_Y_TARGET) * (y - TIP_Y_TARGET);
-        let (v1, v2) = (sim.qvel()[1], sim.qvel()[2]);
-        let vel_penalty = VELOCITY_WEIGHTS.0 * (v1 * v1) + VELOCITY_WEIGHTS.1 * (v2 * v2);
-        let reward = ALIVE_BONUS - dist_penalty - vel_penalty;
-        Transition { reward, terminated: y <= MIN_TIP_Y, info: () }
+        let Penalties { dist, vel, fallen } = penalties(sim);
+        let reward = ALIVE_BONUS - dist - vel;
+        Transition { reward, terminated: fallen, info: () }
     }
 
     fn info(_: &Self::Info) -> Vec<(&'static str, f64)> {

@@ -13,7 +13,8 @@
 //! The MuJoCo envs, Gymnasium 1.1.1's v4 suite on the [`mujoco`] core — Walker2d-v4, Hopper-v4,
 //! HalfCheetah-v4, Swimmer-v4, InvertedPendulum-v4, InvertedDoublePendulum-v4, Reacher-v4,
 //! Ant-v4, Humanoid-v4 and HumanoidStandup-v4 — and the v5 envs, Walker2d-v5, Hopper-v5,
-//! HalfCheetah-v5, Swimmer-v5 and InvertedPendulum-v5 (at Gymnasium's default constructor
+//! HalfCheetah-v5, Swimmer-v5, InvertedPendulum-v5, InvertedDoublePendulum-v5, Reacher-v5,
+//! Ant-v5, Humanoid-v5 and HumanoidStandup-v5 (at Gymnasium's default constructor
 //! arguments), need the `mujoco` feature, on by default. It links MuJoCo 3.17.0 through mujoco-rs, whose build script finds the library in
 //! `MUJOCO_DYNAMIC_LINK_DIR` (`scripts/setup_mujoco.sh` installs it into `.mujoco/lib` of this
 //! crate, and this crate's `.cargo/config.toml` points there for builds inside it). With
@@ -44,6 +45,8 @@
 
 #[cfg(feature = "mujoco")]
 mod ant;
+#[cfg(feature = "mujoco")]
+mod ant_v5;
 mod classic_control;
 #[cfg(feature = "mujoco")]
 mod half_cheetah;
@@ -58,7 +61,13 @@ mod humanoid;
 #[cfg(feature = "mujoco")]
 mod humanoid_standup;
 #[cfg(feature = "mujoco")]
+mod humanoid_standup_v5;
+#[cfg(feature = "mujoco")]
+mod humanoid_v5;
+#[cfg(feature = "mujoco")]
 mod inverted_double_pendulum;
+#[cfg(feature = "mujoco")]
+mod inverted_double_pendulum_v5;
 #[cfg(feature = "mujoco")]
 mod inverted_pendulum;
 #[cfg(feature = "mujoco")]
@@ -68,6 +77,8 @@ pub mod mujoco;
 mod pendulum;
 #[cfg(feature = "mujoco")]
 mod reacher;
+#[cfg(feature = "mujoco")]
+mod reacher_v5;
 pub mod render;
 mod space;
 #[cfg(feature = "mujoco")]
@@ -82,6 +93,8 @@ mod walker2d_v5;
 
 #[cfg(feature = "mujoco")]
 pub use ant::{Ant, AntModel, AntTask};
+#[cfg(feature = "mujoco")]
+pub use ant_v5::{AntV5, AntV5Model, AntV5Task};
 pub use classic_control::{
     Acrobot, AcrobotPhysics, CartPole, CartPolePhysics, ClassicEnv, MountainCar,
     MountainCarContinuous, MountainCarContinuousPhysics, MountainCarPhysics, Physics,
@@ -99,8 +112,16 @@ pub use humanoid::{Humanoid, HumanoidModel, HumanoidTask};
 #[cfg(feature = "mujoco")]
 pub use humanoid_standup::{HumanoidStandup, HumanoidStandupModel, HumanoidStandupTask};
 #[cfg(feature = "mujoco")]
+pub use humanoid_standup_v5::{HumanoidStandupV5, HumanoidStandupV5Model, HumanoidStandupV5Task};
+#[cfg(feature = "mujoco")]
+pub use humanoid_v5::{HumanoidV5, HumanoidV5Model, HumanoidV5Task};
+#[cfg(feature = "mujoco")]
 pub use inverted_double_pendulum::{
     InvertedDoublePendulum, InvertedDoublePendulumModel, InvertedDoublePendulumTask,
+};
+#[cfg(feature = "mujoco")]
+pub use inverted_double_pendulum_v5::{
+    InvertedDoublePendulumV5, InvertedDoublePendulumV5Model, InvertedDoublePendulumV5Task,
 };
 #[cfg(feature = "mujoco")]
 pub use inverted_pendulum::{InvertedPendulum, InvertedPendulumModel, InvertedPendulumTask};
@@ -111,6 +132,8 @@ pub use inverted_pendulum_v5::{
 pub use pendulum::Pendulum;
 #[cfg(feature = "mujoco")]
 pub use reacher::{Reacher, ReacherModel, ReacherTask};
+#[cfg(feature = "mujoco")]
+pub use reacher_v5::{ReacherV5, ReacherV5Model, ReacherV5Task};
 pub use space::{Action, ActionSpace};
 #[cfg(feature = "mujoco")]
 pub use swimmer::{Swimmer, SwimmerModel, SwimmerTask};
@@ -463,6 +486,15 @@ pub const REGISTRY: &[EnvEntry] = &[
     mujoco_entry!("HalfCheetah-v5", half_cheetah_v5::HalfCheetahV5Task, 20.0),
     mujoco_entry!("Swimmer-v5", swimmer_v5::SwimmerV5Task, 25.0),
     mujoco_entry!("InvertedPendulum-v5", inverted_pendulum_v5::InvertedPendulumV5Task, 25.0),
+    mujoco_entry!(
+        "InvertedDoublePendulum-v5",
+        inverted_double_pendulum_v5::InvertedDoublePendulumV5Task,
+        20.0
+    ),
+    mujoco_entry!("Reacher-v5", reacher_v5::ReacherV5Task, 50.0),
+    mujoco_entry!("Ant-v5", ant_v5::AntV5Task, 20.0),
+    mujoco_entry!("Humanoid-v5", humanoid_v5::HumanoidV5Task, 67.0),
+    mujoco_entry!("HumanoidStandup-v5", humanoid_standup_v5::HumanoidStandupV5Task, 67.0),
 ];
 
 /// `n` default-constructed copies of `E`.

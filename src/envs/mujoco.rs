@@ -326,6 +326,16 @@ impl MujocoSim {
         self.data.cfrc_ext().as_flattened()
     }
 
+    /// Tendon lengths (`ten_length`), as the last `mj_step` left them.
+    pub fn ten_length(&self) -> &[f64] {
+        self.data.ten_length()
+    }
+
+    /// Tendon velocities (`ten_velocity`), as the last `mj_step` left them.
+    pub fn ten_velocity(&self) -> &[f64] {
+        self.data.ten_velocity()
+    }
+
     /// The pose episodes start around (the model's `qpos0`).
     pub fn init_qpos(&self) -> &[f64] {
         &self.init_qpos
@@ -470,6 +480,28 @@ pub fn obs_state_from(sim: &MujocoSim, skip: usize) -> Vec<f64> {
 pub fn obs_state_and_body_dynamics(sim: &MujocoSim) -> Vec<f64> {
     [&sim.qpos()[2..], sim.qvel(), sim.cinert(), sim.cvel(), sim.qfrc_actuator(), sim.cfrc_ext()]
         .concat()
+}
+
+/// The v5 humanoids' observation: [`obs_state_and_body_dynamics`] without the world body's
+/// rows of `cinert`, `cvel` and `cfrc_ext` and without the free joint's 6 `qfrc_actuator`
+/// entries, all of which are always 0.
+pub fn obs_state_and_body_dynamics_v5(sim: &MujocoSim) -> Vec<f64> {
+    [
+        &sim.qpos()[2..],
+        sim.qvel(),
+        &sim.cinert()[10..],
+        &sim.cvel()[6..],
+        &sim.qfrc_actuator()[6..],
+        &sim.cfrc_ext()[6..],
+    ]
+    .concat()
+}
+
+/// `x_position`, `y_position` (the root's `qpos[0..2]`) and `distance_from_origin` (their norm):
+/// the v5 info of the tasks that move in the plane.
+pub fn root_xy_info(sim: &MujocoSim) -> [f64; 3] {
+    let xy = [sim.qpos()[0], sim.qpos()[1]];
+    [xy[0], xy[1], norm(&xy)]
 }
 
 /// A step's progress in the ground plane, Gymnasium's `xy_position_after` and `xy_velocity`:

@@ -40,7 +40,7 @@ pub type Reacher = MujocoEnv<ReacherTask>;
 pub type ReacherModel = MujocoModel<ReacherTask>;
 
 /// `xpos[fingertip] - xpos[target]`, as the kinematics are.
-fn fingertip_to_target(sim: &MujocoSim) -> [f64; 3] {
+pub(super) fn fingertip_to_target(sim: &MujocoSim) -> [f64; 3] {
     let (tip, target) = (sim.body_xpos(FINGERTIP), sim.body_xpos(TARGET));
     [tip[0] - target[0], tip[1] - target[1], tip[2] - target[2]]
 }

@@ -44,9 +44,35 @@ struct TraceStep {
     reward: f64,
     terminated: bool,
     truncated: bool,
+    /// Numbers, or arrays of numbers (Humanoid-v5's tendons), which cinder names `key[i]`.
+    #[serde(deserialize_with = "flat_info")]
     info: BTreeMap<String, f64>,
     qpos: Vec<f64>,
     qvel: Vec<f64>,
+}
+
+/// A step's info with each array entry under its own key, `key[i]`.
+fn flat_info<'de, D: serde::Deserializer<'de>>(d: D) -> Result<BTreeMap<String, f64>, D::Error> {
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Value {
+        Number(f64),
+        Array(Vec<f64>),
+    }
+    let mut flat = BTreeMap::new();
+    for (key, value) in BTreeMap::<String, Value>::deserialize(d)? {
+        match value {
+            Value::Number(v) => {
+                flat.insert(key, v);
+            }
+            Value::Array(values) => {
+                flat.extend(
+                    values.into_iter().enumerate().map(|(i, v)| (format!("{key}[{i}]"), v)),
+                );
+            }
+        }
+    }
+    Ok(flat)
 }
 
 /// One recorded episode.

@@ -8,10 +8,11 @@ use crate::mujoco_suite::{
 };
 use cinder::envs::mujoco::{MujocoEnv, MujocoModel, MujocoTask};
 use cinder::envs::{
-    Action, ActionSpace, AntTask, Env, EnvError, HalfCheetahTask, HalfCheetahV5Task, HopperV5Task,
-    HumanoidStandupTask, HumanoidTask, InvertedDoublePendulumTask, InvertedPendulumTask,
-    InvertedPendulumV5Task, ReacherTask, SwimmerTask, SwimmerV5Task, Walker2dTask, Walker2dV5Task,
-    make_many,
+    Action, ActionSpace, AntTask, AntV5Task, Env, EnvError, HalfCheetahTask, HalfCheetahV5Task,
+    HopperV5Task, HumanoidStandupTask, HumanoidStandupV5Task, HumanoidTask, HumanoidV5Task,
+    InvertedDoublePendulumTask, InvertedDoublePendulumV5Task, InvertedPendulumTask,
+    InvertedPendulumV5Task, ReacherTask, ReacherV5Task, SwimmerTask, SwimmerV5Task, Walker2dTask,
+    Walker2dV5Task, make_many,
 };
 use mujoco_rs::prelude::MjtIntegrator;
 
@@ -346,6 +347,97 @@ suite_env!(
     }
 );
 
+suite_env!(
+    inverted_double_pendulum_v5,
+    InvertedDoublePendulumV5Task,
+    Facts {
+        traces: ("inverteddoublependulum_v5", 5),
+        obs_dim: 9,
+        action_bound: 1.0,
+        max_episode_steps: 1000,
+        frame_skip: 5,
+        timestep: 0.01,
+        integrator: MjtIntegrator::mjINT_RK4,
+        init_qpos: vec![0.0; 3],
+        reset_qpos: None,
+        reset_noise: [uniform(3, 0.1), normal(3, 0.1)].concat(),
+    }
+);
+
+suite_env!(
+    reacher_v5,
+    ReacherV5Task,
+    Facts {
+        traces: ("reacher_v5", 4),
+        obs_dim: 10,
+        action_bound: 1.0,
+        max_episode_steps: 50,
+        frame_skip: 2,
+        timestep: 0.01,
+        integrator: MjtIntegrator::mjINT_RK4,
+        init_qpos: vec![0.0, 0.0, 0.1, -0.1],
+        reset_qpos: Some(vec![0.0; 4]),
+        reset_noise: [
+            uniform(2, 0.1),
+            vec![Noise::Disc(0.2); 2],
+            uniform(2, 0.005),
+            vec![Noise::Exact; 2],
+        ]
+        .concat(),
+    }
+);
+
+suite_env!(
+    ant_v5,
+    AntV5Task,
+    Facts {
+        traces: ("ant_v5", 5),
+        obs_dim: 105,
+        action_bound: 1.0,
+        max_episode_steps: 1000,
+        frame_skip: 5,
+        timestep: 0.01,
+        integrator: MjtIntegrator::mjINT_RK4,
+        init_qpos: then_zeros(&[0.0, 0.0, 0.75, 1.0], 11),
+        reset_qpos: None,
+        reset_noise: [uniform(15, 0.1), normal(14, 0.1)].concat(),
+    }
+);
+
+suite_env!(
+    humanoid_v5,
+    HumanoidV5Task,
+    Facts {
+        traces: ("humanoid_v5", 6),
+        obs_dim: 348,
+        action_bound: 0.4,
+        max_episode_steps: 1000,
+        frame_skip: 5,
+        timestep: 0.003,
+        integrator: MjtIntegrator::mjINT_RK4,
+        init_qpos: then_zeros(&[0.0, 0.0, 1.4, 1.0], 20),
+        reset_qpos: None,
+        reset_noise: uniform(47, 1e-2),
+    }
+);
+
+suite_env!(
+    humanoid_standup_v5,
+    HumanoidStandupV5Task,
+    Facts {
+        traces: ("humanoidstandup_v5", 3),
+        obs_dim: 348,
+        action_bound: 0.4,
+        max_episode_steps: 1000,
+        frame_skip: 5,
+        timestep: 0.003,
+        integrator: MjtIntegrator::mjINT_RK4,
+        init_qpos: then_zeros(&[0.0, 0.0, 0.105, 1.0], 20),
+        reset_qpos: None,
+        reset_noise: uniform(47, 1e-2),
+    }
+);
+
 #[test]
 fn walker2d_resets_as_gymnasium() {
     let mut env = MujocoEnv::<Walker2dTask>::new(&model());
@@ -380,5 +472,5 @@ fn unknown_env_ids_list_every_known_id() {
     for entry in cinder::envs::REGISTRY {
         assert!(message.contains(entry.id), "{} is missing from: {message}", entry.id);
     }
-    assert_eq!(cinder::envs::REGISTRY.len(), 20, "{message}");
+    assert_eq!(cinder::envs::REGISTRY.len(), 25, "{message}");
 }

@@ -217,6 +217,11 @@ mod tests {
         "halfcheetah_v5",
         "swimmer_v5",
         "invertedpendulum_v5",
+        "inverteddoublependulum_v5",
+        "reacher_v5",
+        "ant_v5",
+        "humanoid_v5",
+        "humanoidstandup_v5",
     ];
 
     #[test]
@@ -269,6 +274,11 @@ mod tests {
             (HalfCheetahV5Task::ID, render_fps::<HalfCheetahV5Task>()),
             (SwimmerV5Task::ID, render_fps::<SwimmerV5Task>()),
             (InvertedPendulumV5Task::ID, render_fps::<InvertedPendulumV5Task>()),
+            (InvertedDoublePendulumV5Task::ID, render_fps::<InvertedDoublePendulumV5Task>()),
+            (ReacherV5Task::ID, render_fps::<ReacherV5Task>()),
+            (AntV5Task::ID, render_fps::<AntV5Task>()),
+            (HumanoidV5Task::ID, render_fps::<HumanoidV5Task>()),
+            (HumanoidStandupV5Task::ID, render_fps::<HumanoidStandupV5Task>()),
         ];
         for (id, fps) in fps {
             assert_eq!(find_env(id).unwrap().render.unwrap().fps, fps, "{id}");
