@@ -24,6 +24,7 @@ models=(
     "inverted_pendulum.xml 80910a9af85cd47072be82d6f92c5e6a115d0eecc3eb464e58542b285c89fb7f"
     "inverted_double_pendulum.xml 2b4eadf03bd79a8772abd4c1a626b5755747f841801a694ea9528cc49211ba46"
     "reacher.xml 3fabc64fc738326485a8231a9a649f784090a0c3d8215f8d2ccd6038b8e60cc4"
+    "pusher_v5.xml 3c9a717f6d2cecd555ab9b78694dba71019fa233230c68c8197ebb07d6713879"
 )
 
 say() { echo "setup_mujoco: $*" >&2; }

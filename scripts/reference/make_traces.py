@@ -474,7 +474,8 @@ def suite():
 def v5(s):
     """The v5 envs at their default constructor arguments: the episodes of their v4 traces
     (same seeds, patterns and starts), so that each v5 file has a v4 twin, plus Walker2d-v5's
-    own (v4's Walker2d traces come from the shared reference set)."""
+    own (v4's Walker2d traces come from the shared reference set) and Pusher-v5's, which has no
+    v4 twin here (Gymnasium's Pusher-v4 refuses MuJoCo 3)."""
     s["Walker2d-v5"] = dict(
         cause=walker2d_cause,
         episodes=[
@@ -488,6 +489,22 @@ def v5(s):
                 pd_hold(1.0, 0.05, 3, 3),
                 set_state=([0.0, 1.25, 0.05, -0.1, -0.2, 0.1, 0.1, -0.2, 0.1],
                            [0.3, -0.1, 0.2, 0.5, -0.5, 0.3, -0.3, 0.5, -0.5]),
+            ),
+        ],
+    )
+    s["Pusher-v5"] = dict(
+        cause=None,
+        episodes=[
+            uniform_ep("random_uniform", 5, 2.0, 1.0),
+            uniform_ep("random_uniform", 17, 2.0, 1.0),
+            uniform_ep("out_of_range_uniform", 31, 2.0, 2.0),
+            uniform_ep(
+                "set_state_random_uniform",
+                61,
+                2.0,
+                1.0,
+                set_state=([0.3, -0.2, 0.1, -0.5, 0.2, -0.3, 0.1, -0.25, 0.1, 0.0, 0.0],
+                           [0.5, -0.5, 0.2, 0.3, -0.3, 0.1, -0.1, 0.0, 0.0, 0.0, 0.0]),
             ),
         ],
     )

@@ -62,6 +62,7 @@ FRAMES = [
         "HumanoidStandup-v5",
         "humanoidstandup_v5_00_random_uniform_seed5.jsonl",
     ),
+    ("pusher_v5", "Pusher-v5", "pusher_v5_00_random_uniform_seed5.jsonl"),
 ]
 
 

@@ -14,7 +14,7 @@
 //! HalfCheetah-v4, Swimmer-v4, InvertedPendulum-v4, InvertedDoublePendulum-v4, Reacher-v4,
 //! Ant-v4, Humanoid-v4 and HumanoidStandup-v4 — and the v5 envs, Walker2d-v5, Hopper-v5,
 //! HalfCheetah-v5, Swimmer-v5, InvertedPendulum-v5, InvertedDoublePendulum-v5, Reacher-v5,
-//! Ant-v5, Humanoid-v5 and HumanoidStandup-v5 (at Gymnasium's default constructor
+//! Ant-v5, Humanoid-v5, HumanoidStandup-v5 and Pusher-v5 (at Gymnasium's default constructor
 //! arguments), need the `mujoco` feature, on by default. It links MuJoCo 3.17.0 through mujoco-rs, whose build script finds the library in
 //! `MUJOCO_DYNAMIC_LINK_DIR` (`scripts/setup_mujoco.sh` installs it into `.mujoco/lib` of this
 //! crate, and this crate's `.cargo/config.toml` points there for builds inside it). With
@@ -76,6 +76,8 @@ mod inverted_pendulum_v5;
 pub mod mujoco;
 mod pendulum;
 #[cfg(feature = "mujoco")]
+mod pusher_v5;
+#[cfg(feature = "mujoco")]
 mod reacher;
 #[cfg(feature = "mujoco")]
 mod reacher_v5;
@@ -130,6 +132,8 @@ pub use inverted_pendulum_v5::{
     InvertedPendulumV5, InvertedPendulumV5Model, InvertedPendulumV5Task,
 };
 pub use pendulum::Pendulum;
+#[cfg(feature = "mujoco")]
+pub use pusher_v5::{PusherV5, PusherV5Model, PusherV5Task};
 #[cfg(feature = "mujoco")]
 pub use reacher::{Reacher, ReacherModel, ReacherTask};
 #[cfg(feature = "mujoco")]
@@ -495,6 +499,7 @@ pub const REGISTRY: &[EnvEntry] = &[
     mujoco_entry!("Ant-v5", ant_v5::AntV5Task, 20.0),
     mujoco_entry!("Humanoid-v5", humanoid_v5::HumanoidV5Task, 67.0),
     mujoco_entry!("HumanoidStandup-v5", humanoid_standup_v5::HumanoidStandupV5Task, 67.0),
+    mujoco_entry!("Pusher-v5", pusher_v5::PusherV5Task, 20.0),
 ];
 
 /// `n` default-constructed copies of `E`.

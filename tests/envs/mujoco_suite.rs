@@ -220,7 +220,7 @@ impl Noise {
     }
 
     /// Checks one coordinate's deviations `u` from its initial value.
-    fn check(self, what: &str, u: &[f64]) {
+    pub fn check(self, what: &str, u: &[f64]) {
         let n = u.len() as f64;
         if let Noise::Exact = self {
             assert!(u.iter().all(|&u| u == 0.0), "{what}: not exactly the initial value");

@@ -11,8 +11,8 @@ use cinder::envs::{
     Action, ActionSpace, AntTask, AntV5Task, Env, EnvError, HalfCheetahTask, HalfCheetahV5Task,
     HopperV5Task, HumanoidStandupTask, HumanoidStandupV5Task, HumanoidTask, HumanoidV5Task,
     InvertedDoublePendulumTask, InvertedDoublePendulumV5Task, InvertedPendulumTask,
-    InvertedPendulumV5Task, ReacherTask, ReacherV5Task, SwimmerTask, SwimmerV5Task, Walker2dTask,
-    Walker2dV5Task, make_many,
+    InvertedPendulumV5Task, PusherV5Task, ReacherTask, ReacherV5Task, SwimmerTask, SwimmerV5Task,
+    Walker2dTask, Walker2dV5Task, make_many,
 };
 use mujoco_rs::prelude::MjtIntegrator;
 
@@ -438,6 +438,86 @@ suite_env!(
     }
 );
 
+/// Pusher-v5's replays and spec; its reset, whose object is drawn by rejection, has a test of
+/// its own.
+mod pusher_v5 {
+    use super::*;
+
+    fn facts() -> Facts {
+        Facts {
+            traces: ("pusher_v5", 4),
+            obs_dim: 23,
+            action_bound: 2.0,
+            max_episode_steps: 100,
+            frame_skip: 5,
+            timestep: 0.01,
+            integrator: MjtIntegrator::mjINT_EULER,
+            init_qpos: vec![0.0; 11],
+            reset_qpos: None,
+            // Not read by these two tests.
+            reset_noise: vec![Noise::Exact; 22],
+        }
+    }
+
+    #[test]
+    fn matches_gymnasium_traces_bit_for_bit() {
+        check_replays::<PusherV5Task>(facts());
+    }
+
+    #[test]
+    fn has_gymnasiums_spec() {
+        check_spec::<PusherV5Task>(facts());
+    }
+
+    /// The arm starts at rest pose exactly, with U(±0.005) joint velocities; the goal at the
+    /// origin, still; the object still, uniform on `[-0.3, 0) × [-0.2, 0.2)` outside the disc
+    /// of radius 0.17 around the goal (of which the half with x < 0 lies in that rectangle).
+    #[test]
+    fn resets_as_gymnasium() {
+        let mut env = MujocoEnv::<PusherV5Task>::new(&model::<PusherV5Task>());
+        let states: Vec<Vec<f64>> = (0..RESETS as u64)
+            .map(|seed| {
+                env.reset(Some(1000 + seed));
+                env.state()
+            })
+            .collect();
+        let column = |k: usize| -> Vec<f64> { states.iter().map(|s| s[k]).collect() };
+        for k in (0..7).chain([9, 10]).chain(18..22) {
+            Noise::Exact.check(&format!("Pusher-v5 reset, state[{k}]"), &column(k));
+        }
+        for k in 11..18 {
+            Noise::Uniform(0.005).check(&format!("Pusher-v5 reset, qvel[{}]", k - 11), &column(k));
+        }
+        for s in &states {
+            let (x, y) = (s[7], s[8]);
+            assert!((-0.3..0.0).contains(&x) && (-0.2..0.2).contains(&y), "object at ({x}, {y})");
+            assert!(x.hypot(y) > 0.17, "object at ({x}, {y}), within 0.17 of the goal");
+        }
+        // Moments over the region A = rectangle minus half disc (r = 0.17), in closed form.
+        let r: f64 = 0.17;
+        let area = 0.3 * 0.4 - std::f64::consts::PI * r.powi(2) / 2.0;
+        let half_disc_x2 = std::f64::consts::PI * r.powi(4) / 8.0;
+        let x_mean = (-0.045 * 0.4 + 2.0 / 3.0 * r.powi(3)) / area;
+        let x2 = (0.027 / 3.0 * 0.4 - half_disc_x2) / area;
+        let y2 = (0.3 * 0.016 / 3.0 - half_disc_x2) / area;
+        let n = RESETS as f64;
+        for (what, values, mean, second) in
+            [("x", column(7), x_mean, x2), ("y", column(8), 0.0, y2)]
+        {
+            let got = values.iter().sum::<f64>() / n;
+            let tol = 5.0 * ((second - mean * mean) / n).sqrt();
+            assert!((got - mean).abs() < tol, "object {what}: mean {got}, expected {mean} ± {tol}");
+            let got2 = values.iter().map(|v| v * v).sum::<f64>() / n;
+            // Var[v²] ≤ E[v⁴] ≤ max v² · E[v²], and |x| ≤ 0.3, |y| ≤ 0.2.
+            let tol2 = 5.0 * (0.09 * second / n).sqrt();
+            assert!(
+                (got2 - second).abs() < tol2,
+                "object {what}: E[{what}²] {got2}, expected {second} ± {tol2}"
+            );
+        }
+    }
+}
+
 #[test]
 fn walker2d_resets_as_gymnasium() {
     let mut env = MujocoEnv::<Walker2dTask>::new(&model());
@@ -472,5 +552,5 @@ fn unknown_env_ids_list_every_known_id() {
     for entry in cinder::envs::REGISTRY {
         assert!(message.contains(entry.id), "{} is missing from: {message}", entry.id);
     }
-    assert_eq!(cinder::envs::REGISTRY.len(), 25, "{message}");
+    assert_eq!(cinder::envs::REGISTRY.len(), 26, "{message}");
 }

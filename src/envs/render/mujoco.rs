@@ -222,6 +222,7 @@ mod tests {
         "ant_v5",
         "humanoid_v5",
         "humanoidstandup_v5",
+        "pusher_v5",
     ];
 
     #[test]
@@ -279,6 +280,7 @@ mod tests {
             (AntV5Task::ID, render_fps::<AntV5Task>()),
             (HumanoidV5Task::ID, render_fps::<HumanoidV5Task>()),
             (HumanoidStandupV5Task::ID, render_fps::<HumanoidStandupV5Task>()),
+            (PusherV5Task::ID, render_fps::<PusherV5Task>()),
         ];
         for (id, fps) in fps {
             assert_eq!(find_env(id).unwrap().render.unwrap().fps, fps, "{id}");
