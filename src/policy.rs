@@ -5,7 +5,7 @@ use std::path::Path;
 
 use crate::agents::Agent;
 use crate::checkpoint::{Checkpoint, CheckpointError};
-use crate::envs::{EnvError, EnvSpec, VecEnv, make_many};
+use crate::envs::{EnvError, EnvSpec, VecEnv};
 use crate::eval::{EvalResult, evaluate};
 
 /// The agent of a checkpoint with its observation normaliser.
@@ -21,7 +21,7 @@ impl Policy {
     pub fn load(dir: &Path) -> Result<Policy, CheckpointError> {
         let checkpoint = Checkpoint::open(dir)?;
         let id = &checkpoint.meta.env_id;
-        let env = make_many(id, 1).map_err(|e| {
+        let env = checkpoint.config.env.make_copies(1).map_err(|e| {
             CheckpointError::Mismatch(format!(
                 "{}: its env {id} cannot be built here ({e}); for an env of your own, use \
                  Policy::load_for with its spec",

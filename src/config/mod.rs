@@ -18,9 +18,9 @@ mod reference;
 
 pub use reference::{reference_markdown, reference_toml};
 
-pub use crate::agents::AgentConfig;
+use crate::agents::AgentConfig;
 pub use crate::checks::{Checks, ConfigError};
-use crate::envs::REGISTRY;
+use crate::envs::{EnvError, REGISTRY};
 use crate::nn::NetConfig;
 
 /// A whole run's configuration.
@@ -50,15 +50,26 @@ pub struct EnvConfig {
     /// Threads stepping the copies (0 = all available cores). Training's evaluation copies,
     /// stepped beside training, get those the training copies leave (at least one).
     pub threads: usize,
+    /// The env's constructor arguments, with Gymnasium's names and defaults (e.g.
+    /// `terminate_when_unhealthy = false` for Walker2d-v5): an unknown name is an error listing
+    /// the ones the env takes. Empty: Gymnasium's defaults.
+    #[serde(default, skip_serializing_if = "toml::Table::is_empty")]
+    #[schemars(with = "serde_json::Map<String, serde_json::Value>")]
+    pub kwargs: crate::envs::EnvKwargs,
 }
 
 impl Default for EnvConfig {
     fn default() -> Self {
-        EnvConfig { id: "Pendulum-v1".into(), n_envs: 8, threads: 1 }
+        EnvConfig { id: "Pendulum-v1".into(), n_envs: 8, threads: 1, kwargs: Default::default() }
     }
 }
 
 impl EnvConfig {
+    /// `n` copies of the env, with its constructor arguments.
+    pub fn make_copies(&self, n: usize) -> Result<Vec<Box<dyn crate::envs::Env>>, EnvError> {
+        crate::envs::make_many_with(&self.id, &self.kwargs, n)
+    }
+
     /// The number of stepping threads, with 0 resolved to the available cores.
     pub fn resolved_threads(&self) -> usize {
         if self.threads == 0 {
@@ -171,13 +182,21 @@ impl Config {
         reference::resolved_toml(self)
     }
 
-    /// Checks that `env.id` names a built-in env ([`crate::envs::make_many`] builds it).
+    /// Checks that `env.id` names a built-in env ([`crate::envs::make_many`] builds it) and
+    /// that the env takes `env.kwargs`.
     pub fn check_builtin_env(&self, source: &str) -> Result<(), ConfigError> {
         let mut env = Checks::new(source, "env");
         // Every registered id: one whose cargo feature is off fails later, saying so.
         let ids: Vec<&str> = REGISTRY.iter().map(|entry| entry.id).collect();
         env.check(ids.contains(&self.env.id.as_str()), "id", &self.env.id, &ids.join(", "));
-        env.into_result()
+        env.into_result()?;
+        // No copies: the arguments are parsed and checked (a MuJoCo env's model loaded).
+        match crate::envs::make_many_with(&self.env.id, &self.env.kwargs, 0) {
+            Err(crate::envs::EnvError::BadKwargs(message)) => {
+                Err(ConfigError::Parse { source: source.to_string(), line: None, message })
+            }
+            _ => Ok(()),
+        }
     }
 
     /// Checks every range but whether `env.id` is a built-in env; the first problem is

@@ -28,7 +28,7 @@ const TORSO: usize = 1;
 /// height leaves `[0.2, 1.0]`, and is truncated at the 1000th step. Info: `reward_forward`,
 /// `reward_ctrl`, `reward_survive`, `x_position`, `y_position`, `distance_from_origin`,
 /// `x_velocity`, `y_velocity`, `forward_reward`.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct AntTask;
 
 /// Ant-v4 as an [`Env`](super::Env).
@@ -63,17 +63,17 @@ impl MujocoTask for AntTask {
     /// The step's progress in the plane and its control cost.
     type Info = (XyProgress, f64);
 
-    fn initial_state(sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
+    fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
         let qpos = uniform_noise(rng, sim.init_qpos(), RESET_NOISE_SCALE);
         let qvel = normal_noise(rng, sim.init_qvel(), RESET_NOISE_SCALE);
         (qpos, qvel)
     }
 
-    fn observe(sim: &MujocoSim) -> Vec<f64> {
+    fn observe(&self, sim: &MujocoSim) -> Vec<f64> {
         obs_state_from(sim, 2)
     }
 
-    fn step(sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
+    fn step(&self, sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
         let progress = step_in_plane(sim, action, torso_xy);
         let forward_reward = progress.velocity[0];
         let ctrl_cost = CTRL_COST_WEIGHT * sum_of_squares(action);
@@ -83,7 +83,7 @@ impl MujocoTask for AntTask {
         Transition { reward, terminated, info: (progress, ctrl_cost) }
     }
 
-    fn info((progress, ctrl_cost): &Self::Info) -> Vec<(&'static str, f64)> {
+    fn info(&self, (progress, ctrl_cost): &Self::Info) -> Vec<(&'static str, f64)> {
         let forward_reward = progress.velocity[0];
         let mut info = vec![
             ("reward_forward", forward_reward),

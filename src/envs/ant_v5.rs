@@ -30,7 +30,7 @@ const CONTACT_FORCE_RANGE: (f64, f64) = (-1.0, 1.0);
 /// leaves [0.2, 1.0]; truncated at the 1000th step. Info: `x_position`, `y_position`,
 /// `distance_from_origin`, `x_velocity`, `y_velocity`, `reward_forward`, `reward_ctrl`,
 /// `reward_contact`, `reward_survive`.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct AntV5Task;
 
 /// Ant-v5 as an [`Env`](super::Env).
@@ -58,18 +58,18 @@ impl MujocoTask for AntV5Task {
     /// The info's values in order.
     type Info = [f64; 9];
 
-    fn initial_state(sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
-        AntTask::initial_state(sim, rng)
+    fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
+        AntTask.initial_state(sim, rng)
     }
 
-    fn observe(sim: &MujocoSim) -> Vec<f64> {
+    fn observe(&self, sim: &MujocoSim) -> Vec<f64> {
         let mut obs = obs_state_from(sim, 2);
         // The world body's row (the first 6) is always 0.
         obs.extend_from_slice(&contact_forces(sim)[6..]);
         obs
     }
 
-    fn step(sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
+    fn step(&self, sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
         let progress = step_in_plane(sim, action, torso_xy);
         let healthy = is_healthy(sim.qpos(), sim.qvel());
         let [x_velocity, y_velocity] = progress.velocity;
@@ -93,7 +93,7 @@ impl MujocoTask for AntV5Task {
         Transition { reward, terminated: !healthy, info }
     }
 
-    fn info(info: &Self::Info) -> Vec<(&'static str, f64)> {
+    fn info(&self, info: &Self::Info) -> Vec<(&'static str, f64)> {
         const NAMES: [&str; 9] = [
             "x_position",
             "y_position",

@@ -20,7 +20,7 @@ const RESET_NOISE_SCALE: f64 = 0.1;
 /// clipped. Action (6): motor commands; the control cost uses the raw action. The episode never
 /// terminates; it is truncated at the 1000th step. Info: `x_position`, `x_velocity`,
 /// `reward_run`, `reward_ctrl`.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct HalfCheetahTask;
 
 /// HalfCheetah-v4 as an [`Env`](super::Env).
@@ -42,17 +42,17 @@ impl MujocoTask for HalfCheetahTask {
     /// The step's progress along x and its control cost.
     type Info = (XProgress, f64);
 
-    fn initial_state(sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
+    fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
         let qpos = uniform_noise(rng, sim.init_qpos(), RESET_NOISE_SCALE);
         let qvel = normal_noise(rng, sim.init_qvel(), RESET_NOISE_SCALE);
         (qpos, qvel)
     }
 
-    fn observe(sim: &MujocoSim) -> Vec<f64> {
+    fn observe(&self, sim: &MujocoSim) -> Vec<f64> {
         obs_state_from(sim, 1)
     }
 
-    fn step(sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
+    fn step(&self, sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
         let progress = step_along_x(sim, action);
         let ctrl_cost = CTRL_COST_WEIGHT * sum_of_squares(action);
         let forward_reward = FORWARD_REWARD_WEIGHT * progress.1;
@@ -60,7 +60,7 @@ impl MujocoTask for HalfCheetahTask {
         Transition { reward, terminated: false, info: (progress, ctrl_cost) }
     }
 
-    fn info((progress, ctrl_cost): &Self::Info) -> Vec<(&'static str, f64)> {
+    fn info(&self, (progress, ctrl_cost): &Self::Info) -> Vec<(&'static str, f64)> {
         let mut info = x_progress_info(progress);
         info.extend([
             ("reward_run", FORWARD_REWARD_WEIGHT * progress.1),

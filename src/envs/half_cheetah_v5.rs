@@ -21,7 +21,7 @@ const CTRL_COST_WEIGHT: f64 = 0.1;
 /// Observation (17): `qpos[1..9]` ++ `qvel`. Action (6): motor commands. Never terminates;
 /// truncated at the 1000th step. Info: `x_position`, `x_velocity`, `reward_forward`,
 /// `reward_ctrl`.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct HalfCheetahV5Task;
 
 /// HalfCheetah-v5 as an [`Env`](super::Env).
@@ -41,15 +41,15 @@ impl MujocoTask for HalfCheetahV5Task {
 
     type Info = (XProgress, f64);
 
-    fn initial_state(sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
-        HalfCheetahTask::initial_state(sim, rng)
+    fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
+        HalfCheetahTask.initial_state(sim, rng)
     }
 
-    fn observe(sim: &MujocoSim) -> Vec<f64> {
+    fn observe(&self, sim: &MujocoSim) -> Vec<f64> {
         obs_state_from(sim, 1)
     }
 
-    fn step(sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
+    fn step(&self, sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
         let progress = step_along_x(sim, action);
         let ctrl_cost = CTRL_COST_WEIGHT * sum_of_squares(action);
         let forward_reward = FORWARD_REWARD_WEIGHT * progress.1;
@@ -57,7 +57,7 @@ impl MujocoTask for HalfCheetahV5Task {
         Transition { reward, terminated: false, info: (progress, ctrl_cost) }
     }
 
-    fn info((progress, ctrl_cost): &Self::Info) -> Vec<(&'static str, f64)> {
+    fn info(&self, (progress, ctrl_cost): &Self::Info) -> Vec<(&'static str, f64)> {
         let mut info = x_progress_info(progress);
         info.extend([
             ("reward_forward", FORWARD_REWARD_WEIGHT * progress.1),

@@ -30,7 +30,7 @@ const OBS_VELOCITY_CLIP: f64 = 10.0;
 /// episode terminates when the hopper is unhealthy: a state entry (x excluded) outside ±100, the
 /// torso below 0.7 or tilted beyond ±0.2 rad; it is truncated at the 1000th step. Info:
 /// `x_position`, `x_velocity`.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct HopperTask;
 
 /// Hopper-v4 as an [`Env`](super::Env).
@@ -61,19 +61,20 @@ impl MujocoTask for HopperTask {
         distance: Some(3.0),
         lookat: Some([0.0, 0.0, 1.15]),
         elevation: Some(-20.0),
+        azimuth: None,
     };
 
     type Info = XProgress;
 
-    fn initial_state(sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
+    fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
         uniform_reset(sim, rng, RESET_NOISE_SCALE)
     }
 
-    fn observe(sim: &MujocoSim) -> Vec<f64> {
+    fn observe(&self, sim: &MujocoSim) -> Vec<f64> {
         obs_without_x(sim, OBS_VELOCITY_CLIP)
     }
 
-    fn step(sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
+    fn step(&self, sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
         let (x_position, x_velocity) = step_along_x(sim, action);
         let ctrl_cost = CTRL_COST_WEIGHT * sum_of_squares(action);
         let forward_reward = FORWARD_REWARD_WEIGHT * x_velocity;
@@ -83,7 +84,7 @@ impl MujocoTask for HopperTask {
         Transition { reward, terminated, info: (x_position, x_velocity) }
     }
 
-    fn info(info: &Self::Info) -> Vec<(&'static str, f64)> {
+    fn info(&self, info: &Self::Info) -> Vec<(&'static str, f64)> {
         x_progress_info(info)
     }
 }

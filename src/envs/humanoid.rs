@@ -28,7 +28,7 @@ const RESET_NOISE_SCALE: f64 = 1e-2;
 /// episode terminates when the torso's height leaves `(1, 2)`, and is truncated at the 1000th
 /// step. Info: `reward_linvel`, `reward_quadctrl`, `reward_alive`, `x_position`, `y_position`,
 /// `distance_from_origin`, `x_velocity`, `y_velocity`, `forward_reward`, of the centre of mass.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct HumanoidTask;
 
 /// Humanoid-v4 as an [`Env`](super::Env).
@@ -60,20 +60,21 @@ impl MujocoTask for HumanoidTask {
         distance: Some(4.0),
         lookat: Some([0.0, 0.0, 2.0]),
         elevation: Some(-20.0),
+        azimuth: None,
     };
 
     /// The step's progress in the plane and its control cost.
     type Info = (XyProgress, f64);
 
-    fn initial_state(sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
+    fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
         uniform_reset(sim, rng, RESET_NOISE_SCALE)
     }
 
-    fn observe(sim: &MujocoSim) -> Vec<f64> {
+    fn observe(&self, sim: &MujocoSim) -> Vec<f64> {
         obs_state_and_body_dynamics(sim)
     }
 
-    fn step(sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
+    fn step(&self, sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
         let progress = step_in_plane(sim, action, mass_center);
         // Gymnasium takes the cost of `data.ctrl`, which holds the raw action.
         let ctrl_cost = CTRL_COST_WEIGHT * sum_of_squares(action);
@@ -84,7 +85,7 @@ impl MujocoTask for HumanoidTask {
         Transition { reward, terminated, info: (progress, ctrl_cost) }
     }
 
-    fn info((progress, ctrl_cost): &Self::Info) -> Vec<(&'static str, f64)> {
+    fn info(&self, (progress, ctrl_cost): &Self::Info) -> Vec<(&'static str, f64)> {
         let forward_reward = FORWARD_REWARD_WEIGHT * progress.velocity[0];
         let mut info = vec![
             ("reward_linvel", forward_reward),

@@ -26,7 +26,7 @@ const RESET_NOISE_SCALE: f64 = 0.01;
 /// `qpos[2] / timestep` (the model's 0.003 s, not the env step's dt) minus `0.1 |action|²`
 /// (raw action) minus `min(0.5e-6 |cfrc_ext|², 10)`, plus 1. The episode never terminates; it
 /// is truncated at the 1000th step. Info: `reward_linup`, `reward_quadctrl`, `reward_impact`.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct HumanoidStandupTask;
 
 /// HumanoidStandup-v4 as an [`Env`](super::Env).
@@ -48,20 +48,21 @@ impl MujocoTask for HumanoidStandupTask {
         distance: Some(4.0),
         lookat: Some([0.0, 0.0, 0.8925]),
         elevation: Some(-20.0),
+        azimuth: None,
     };
 
     /// `(reward_linup, quad_ctrl_cost, quad_impact_cost)`.
     type Info = (f64, f64, f64);
 
-    fn initial_state(sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
+    fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
         uniform_reset(sim, rng, RESET_NOISE_SCALE)
     }
 
-    fn observe(sim: &MujocoSim) -> Vec<f64> {
+    fn observe(&self, sim: &MujocoSim) -> Vec<f64> {
         obs_state_and_body_dynamics(sim)
     }
 
-    fn step(sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
+    fn step(&self, sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
         sim.do_simulation(action);
         // Gymnasium's `(pos_after - 0) / timestep`; subtracting 0 changes no bits.
         let uph_cost = sim.qpos()[2] / sim.timestep();
@@ -75,6 +76,7 @@ impl MujocoTask for HumanoidStandupTask {
     }
 
     fn info(
+        &self,
         &(uph_cost, quad_ctrl_cost, quad_impact_cost): &Self::Info,
     ) -> Vec<(&'static str, f64)> {
         vec![

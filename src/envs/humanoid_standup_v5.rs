@@ -42,7 +42,7 @@ const INFO: [&str; 10] = [
 /// Observation (348): as Humanoid-v5's. Action (17): joint torques. Reward: the torso's z over
 /// the timestep, minus the control and impact costs, plus 1. Never terminates; truncated at
 /// the 1000th step.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct HumanoidStandupV5Task;
 
 /// HumanoidStandup-v5 as an [`Env`](super::Env).
@@ -63,15 +63,15 @@ impl MujocoTask for HumanoidStandupV5Task {
     /// The info's values, in [`INFO`]'s order.
     type Info = [f64; 10];
 
-    fn initial_state(sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
-        HumanoidStandupTask::initial_state(sim, rng)
+    fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
+        HumanoidStandupTask.initial_state(sim, rng)
     }
 
-    fn observe(sim: &MujocoSim) -> Vec<f64> {
+    fn observe(&self, sim: &MujocoSim) -> Vec<f64> {
         obs_state_and_body_dynamics_v5(sim)
     }
 
-    fn step(sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
+    fn step(&self, sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
         sim.do_simulation(action);
         let qpos = sim.qpos();
         // Gymnasium 1.1.1 stores `uph_cost_weight` but never applies it.
@@ -96,7 +96,7 @@ impl MujocoTask for HumanoidStandupV5Task {
         Transition { reward, terminated: false, info }
     }
 
-    fn info(info: &Self::Info) -> Vec<(&'static str, f64)> {
+    fn info(&self, info: &Self::Info) -> Vec<(&'static str, f64)> {
         named(&INFO, info)
     }
 }

@@ -51,7 +51,7 @@ const INFO: [&str; 13] = [
 /// `cfrc_ext` without their always-zero parts. Action (17): joint torques. Reward: 1.25 × the
 /// centre of mass's speed along x, plus 5 while healthy, minus the control and contact costs;
 /// terminates when the torso's z leaves (1, 2); truncated at the 1000th step.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct HumanoidV5Task;
 
 /// Humanoid-v5 as an [`Env`](super::Env).
@@ -78,15 +78,15 @@ impl MujocoTask for HumanoidV5Task {
     /// The info's values, in [`INFO`]'s order.
     type Info = [f64; 13];
 
-    fn initial_state(sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
+    fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
         uniform_reset(sim, rng, RESET_NOISE_SCALE)
     }
 
-    fn observe(sim: &MujocoSim) -> Vec<f64> {
+    fn observe(&self, sim: &MujocoSim) -> Vec<f64> {
         obs_state_and_body_dynamics_v5(sim)
     }
 
-    fn step(sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
+    fn step(&self, sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
         let progress = step_in_plane(sim, action, mass_center);
         let [x_velocity, y_velocity] = progress.velocity;
         let z = sim.qpos()[2];
@@ -119,7 +119,7 @@ impl MujocoTask for HumanoidV5Task {
         Transition { reward, terminated: !healthy, info }
     }
 
-    fn info(info: &Self::Info) -> Vec<(&'static str, f64)> {
+    fn info(&self, info: &Self::Info) -> Vec<(&'static str, f64)> {
         named(&INFO, info)
     }
 }

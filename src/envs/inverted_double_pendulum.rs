@@ -34,7 +34,7 @@ const TIP_SITE: usize = 0;
 /// reward is 10 minus a penalty on the tip's distance from `(0, 2)` (x weighted 0.01) and on the
 /// hinge velocities. The episode terminates when the tip is at or below height 1 (read from the
 /// kinematics as the last `mj_step` left them), and is truncated at the 1000th step. No info.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct InvertedDoublePendulumTask;
 
 /// InvertedDoublePendulum-v4 as an [`Env`](super::Env).
@@ -88,28 +88,29 @@ impl MujocoTask for InvertedDoublePendulumTask {
         distance: Some(4.1225),
         lookat: Some([0.0, 0.0, 0.12250000000000005]),
         elevation: None,
+        azimuth: None,
     };
 
     type Info = ();
 
-    fn initial_state(sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
+    fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
         let qpos = uniform_noise(rng, sim.init_qpos(), RESET_NOISE_SCALE);
         let qvel = normal_noise(rng, sim.init_qvel(), RESET_NOISE_SCALE);
         (qpos, qvel)
     }
 
-    fn observe(sim: &MujocoSim) -> Vec<f64> {
+    fn observe(&self, sim: &MujocoSim) -> Vec<f64> {
         observe(sim, 3)
     }
 
-    fn step(sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
+    fn step(&self, sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
         sim.do_simulation(action);
         let Penalties { dist, vel, fallen } = penalties(sim);
         let reward = ALIVE_BONUS - dist - vel;
         Transition { reward, terminated: fallen, info: () }
     }
 
-    fn info(_: &Self::Info) -> Vec<(&'static str, f64)> {
+    fn info(&self, _: &Self::Info) -> Vec<(&'static str, f64)> {
         Vec::new()
     }
 }

@@ -23,7 +23,7 @@ const HEALTHY_REWARD: f64 = 10.0;
 /// minus the tip's distance and the hinges' velocity penalties; terminates when the tip is at
 /// or below y = 1, truncated at the 1000th step. Info: `reward_survive`, `distance_penalty`,
 /// `velocity_penalty`.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct InvertedDoublePendulumV5Task;
 
 /// InvertedDoublePendulum-v5 as an [`Env`](super::Env).
@@ -45,15 +45,15 @@ impl MujocoTask for InvertedDoublePendulumV5Task {
     /// `(reward_survive, distance_penalty, velocity_penalty)`.
     type Info = [f64; 3];
 
-    fn initial_state(sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
-        InvertedDoublePendulumTask::initial_state(sim, rng)
+    fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
+        InvertedDoublePendulumTask.initial_state(sim, rng)
     }
 
-    fn observe(sim: &MujocoSim) -> Vec<f64> {
+    fn observe(&self, sim: &MujocoSim) -> Vec<f64> {
         observe(sim, 1)
     }
 
-    fn step(sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
+    fn step(&self, sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
         sim.do_simulation(action);
         let Penalties { dist, vel, fallen } = penalties(sim);
         let alive_bonus = if fallen { 0.0 } else { HEALTHY_REWARD };
@@ -61,7 +61,7 @@ impl MujocoTask for InvertedDoublePendulumV5Task {
         Transition { reward, terminated: fallen, info: [alive_bonus, -dist, -vel] }
     }
 
-    fn info(&[survive, dist, vel]: &Self::Info) -> Vec<(&'static str, f64)> {
+    fn info(&self, &[survive, dist, vel]: &Self::Info) -> Vec<(&'static str, f64)> {
         vec![("reward_survive", survive), ("distance_penalty", dist), ("velocity_penalty", vel)]
     }
 }

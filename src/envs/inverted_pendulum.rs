@@ -19,7 +19,7 @@ const RESET_NOISE_SCALE: f64 = 0.01;
 /// Observation (4): `qpos` (cart position, pole angle) ++ `qvel`. Action (1): the force on the
 /// cart, within ±3. Reward 1 per step. The episode terminates when the observation is not
 /// finite or the pole's angle is beyond ±0.2 rad, and is truncated at the 1000th step. No info.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct InvertedPendulumTask;
 
 /// InvertedPendulum-v4 as an [`Env`](super::Env).
@@ -46,21 +46,21 @@ impl MujocoTask for InvertedPendulumTask {
 
     type Info = ();
 
-    fn initial_state(sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
+    fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
         uniform_reset(sim, rng, RESET_NOISE_SCALE)
     }
 
-    fn observe(sim: &MujocoSim) -> Vec<f64> {
+    fn observe(&self, sim: &MujocoSim) -> Vec<f64> {
         [sim.qpos(), sim.qvel()].concat()
     }
 
-    fn step(sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
+    fn step(&self, sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
         sim.do_simulation(action);
-        let terminated = has_fallen(&Self::observe(sim));
+        let terminated = has_fallen(&self.observe(sim));
         Transition { reward: ALIVE_REWARD, terminated, info: () }
     }
 
-    fn info(_: &Self::Info) -> Vec<(&'static str, f64)> {
+    fn info(&self, _: &Self::Info) -> Vec<(&'static str, f64)> {
         Vec::new()
     }
 }

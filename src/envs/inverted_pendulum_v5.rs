@@ -15,7 +15,7 @@ use super::mujoco::{CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask,
 /// Observation (4): `qpos` ++ `qvel`. Action (1): the force on the cart, within ±3. Reward 1
 /// per step while the pole is up, 0 on the step it falls (its angle beyond ±0.2 rad, or the
 /// observation not finite), which terminates; truncated at the 1000th step.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct InvertedPendulumV5Task;
 
 /// InvertedPendulum-v5 as an [`Env`](super::Env).
@@ -36,22 +36,22 @@ impl MujocoTask for InvertedPendulumV5Task {
     /// The step's reward, `reward_survive`.
     type Info = f64;
 
-    fn initial_state(sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
-        InvertedPendulumTask::initial_state(sim, rng)
+    fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
+        InvertedPendulumTask.initial_state(sim, rng)
     }
 
-    fn observe(sim: &MujocoSim) -> Vec<f64> {
-        InvertedPendulumTask::observe(sim)
+    fn observe(&self, sim: &MujocoSim) -> Vec<f64> {
+        InvertedPendulumTask.observe(sim)
     }
 
-    fn step(sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
+    fn step(&self, sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
         sim.do_simulation(action);
-        let terminated = has_fallen(&Self::observe(sim));
+        let terminated = has_fallen(&self.observe(sim));
         let reward = if terminated { 0.0 } else { 1.0 };
         Transition { reward, terminated, info: reward }
     }
 
-    fn info(&reward: &Self::Info) -> Vec<(&'static str, f64)> {
+    fn info(&self, &reward: &Self::Info) -> Vec<(&'static str, f64)> {
         vec![("reward_survive", reward)]
     }
 }

@@ -236,6 +236,9 @@ pub enum EnvError {
     BadState(String),
     /// The environment could not be built (missing model file, bad model...).
     Setup(String),
+    /// The env's constructor arguments (`[env.kwargs]`) were refused: an unknown name, a
+    /// value of the wrong type or out of range; the message names the env and what it takes.
+    BadKwargs(String),
     /// The environment (named by its id) does not implement [`Env::snapshot`].
     NoSnapshot(String),
     /// A snapshot passed to [`Env::restore`] is not one this environment wrote.
@@ -258,6 +261,7 @@ pub enum EnvError {
 impl fmt::Display for EnvError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
+            EnvError::BadKwargs(message) => f.write_str(message),
             EnvError::BadAction { env_id, detail } => write!(f, "{env_id}: bad action: {detail}"),
             EnvError::NonFiniteAction { env_id, index, value } => {
                 write!(f, "{env_id}: bad action: action[{index}] = {value} is not finite")
@@ -356,8 +360,12 @@ pub fn parse_snapshot<T: serde::de::DeserializeOwned>(
     T::deserialize(snapshot).map_err(|e| EnvError::BadSnapshot(format!("{env_id}: {e}")))
 }
 
-/// Builds `n` copies of an env.
-pub type MakeEnvs = fn(usize) -> Result<Vec<Box<dyn Env>>, EnvError>;
+/// An env's constructor arguments (`[env.kwargs]`): Gymnasium's keyword arguments by name, as
+/// TOML values (which, unlike JSON, hold `inf`, e.g. Hopper-v5's `healthy_z_range`).
+pub type EnvKwargs = toml::Table;
+
+/// Builds `n` copies of an env with these constructor arguments.
+pub type MakeEnvs = fn(usize, &EnvKwargs) -> Result<Vec<Box<dyn Env>>, EnvError>;
 
 /// Whether this build can make a registered env.
 #[derive(Debug, Clone, Copy)]
@@ -502,8 +510,17 @@ pub const REGISTRY: &[EnvEntry] = &[
     mujoco_entry!("Pusher-v5", pusher_v5::PusherV5Task, 20.0),
 ];
 
-/// `n` default-constructed copies of `E`.
-fn make_defaults<E: Env + Default + 'static>(n: usize) -> Result<Vec<Box<dyn Env>>, EnvError> {
+/// `n` default-constructed copies of `E`, an env that takes no constructor arguments.
+fn make_defaults<E: Env + Default + 'static>(
+    n: usize,
+    kwargs: &EnvKwargs,
+) -> Result<Vec<Box<dyn Env>>, EnvError> {
+    if let Some(key) = kwargs.keys().next() {
+        return Err(EnvError::BadKwargs(format!(
+            "env.kwargs of {}: it takes no constructor arguments in cinder (got `{key}`)",
+            E::default().spec().id
+        )));
+    }
     Ok((0..n).map(|_| Box::new(E::default()) as Box<dyn Env>).collect())
 }
 
@@ -526,14 +543,25 @@ pub fn env_ids() -> Vec<&'static str> {
         .collect()
 }
 
-/// Builds `n` copies of the env named `id` (one of [`env_ids`]).
+/// Builds `n` copies of the env named `id` (one of [`env_ids`]) at its default constructor
+/// arguments.
 ///
 /// MuJoCo envs load their model once and share it between the copies.
 pub fn make_many(id: &str, n: usize) -> Result<Vec<Box<dyn Env>>, EnvError> {
+    make_many_with(id, &EnvKwargs::new(), n)
+}
+
+/// Builds `n` copies of the env named `id` with the constructor arguments `kwargs`
+/// (Gymnasium's names and defaults; `[env.kwargs]` of a config).
+pub fn make_many_with(
+    id: &str,
+    kwargs: &EnvKwargs,
+    n: usize,
+) -> Result<Vec<Box<dyn Env>>, EnvError> {
     let entry =
         find_env(id).ok_or_else(|| EnvError::UnknownEnv { id: id.into(), known: env_ids() })?;
     match entry.build {
-        EnvBuild::Ready(make) => make(n),
+        EnvBuild::Ready(make) => make(n, kwargs),
         EnvBuild::FeatureDisabled(feature) => {
             Err(EnvError::FeatureDisabled { id: id.into(), feature })
         }

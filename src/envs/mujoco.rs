@@ -17,7 +17,6 @@
 //! MuJoCo's log goes to `tracing` (target `mujoco`) rather than to stdout and `MUJOCO_LOG.TXT`.
 
 use std::fmt;
-use std::marker::PhantomData;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Once};
 
@@ -30,52 +29,135 @@ use rand_distr::StandardNormal;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
-use super::{Action, ActionSpace, Env, EnvError, EnvSpec, Step, parse_snapshot};
+use super::{Action, ActionSpace, Env, EnvError, EnvKwargs, EnvSpec, Step, parse_snapshot};
 
 /// What a MuJoCo task defines on top of [`MujocoEnv`]: Gymnasium's task file, minus what its
-/// `MujocoEnv` base does. Tasks are zero-sized markers; their functions get the simulation.
-pub trait MujocoTask: Copy + fmt::Debug + Send + Sync + 'static {
+/// `MujocoEnv` base does. A task value holds its env's constructor arguments (Gymnasium's
+/// keyword arguments, [`Default`] being Gymnasium's defaults; a task without arguments is a
+/// unit struct); its methods get the simulation.
+pub trait MujocoTask: Clone + Default + fmt::Debug + Send + Sync + 'static {
     /// Gymnasium id, e.g. `"Walker2d-v4"`.
     const ID: &'static str;
-    /// File name of the model in `.mujoco/` (installed by `scripts/setup_mujoco.sh`); see
-    /// [`model_path`] for the environment variable that overrides its location.
+    /// File name of the default model in `.mujoco/` (installed by `scripts/setup_mujoco.sh`);
+    /// see [`model_path`] for the environment variable that overrides its location.
     const MODEL_FILE: &'static str;
     /// `(nq, nv, nu)` the model must have.
     const SIZES: (usize, usize, usize);
-    /// `mj_step` calls per env step.
+    /// `mj_step` calls per env step, by default.
     const FRAME_SKIP: usize;
     /// Steps after which an episode is truncated.
     const MAX_EPISODE_STEPS: usize;
-    /// Length of an observation.
+    /// Length of an observation, by default.
     const OBS_DIM: usize;
     /// Bodies the task reads by index, with the names Gymnasium reads them by (e.g. Ant's
     /// `("torso", 1)`): loading the model checks that each name has that index.
     const BODIES: &'static [(&'static str, usize)] = &[];
     /// Gymnasium's `DEFAULT_CAMERA_CONFIG` of the env, which its `rgb_array` frames are drawn
-    /// with ([`render`](super::render)).
+    /// with ([`render`](super::render)), by default.
     const CAMERA: CameraConfig = CameraConfig::NONE;
 
     /// What a step reports through [`Env::info`], kept in snapshots.
     type Info: Copy + fmt::Debug + Send + Sync + Serialize + DeserializeOwned;
 
+    /// The task with the constructor arguments `kwargs` (Gymnasium's names), or why not: an
+    /// unknown name, a value of the wrong type or out of range. Tasks without arguments take
+    /// an empty table only.
+    fn from_kwargs(kwargs: &EnvKwargs) -> Result<Self, String> {
+        match kwargs.keys().next() {
+            None => Ok(Self::default()),
+            Some(key) => Err(format!("it takes no constructor arguments in cinder (got `{key}`)")),
+        }
+    }
+
+    /// The model file: a name in `.mujoco/` ([`Self::MODEL_FILE`]), or a path of the user's
+    /// (Gymnasium's `xml_file`).
+    fn model_file(&self) -> &str {
+        Self::MODEL_FILE
+    }
+
+    /// `mj_step` calls per env step (Gymnasium's `frame_skip`).
+    fn frame_skip(&self) -> usize {
+        Self::FRAME_SKIP
+    }
+
+    /// Length of an observation.
+    fn obs_dim(&self) -> usize {
+        Self::OBS_DIM
+    }
+
+    /// The camera its frames are drawn with (Gymnasium's `default_camera_config`).
+    fn camera(&self) -> CameraConfig {
+        Self::CAMERA
+    }
+
     /// The initial `(qpos, qvel)` of an episode (Gymnasium's `reset_model`), drawn from `rng`
     /// around [`MujocoSim::init_qpos`] and [`MujocoSim::init_qvel`].
-    fn initial_state(sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>);
+    fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>);
 
-    /// The observation of the current state (Gymnasium's `_get_obs`), [`Self::OBS_DIM`] long.
-    fn observe(sim: &MujocoSim) -> Vec<f64>;
+    /// The observation of the current state (Gymnasium's `_get_obs`), [`Self::obs_dim`] long.
+    fn observe(&self, sim: &MujocoSim) -> Vec<f64>;
 
     /// Applies a checked action through [`MujocoSim::do_simulation`] and scores the result.
-    fn step(sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info>;
+    fn step(&self, sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info>;
 
     /// The named values of a step's info, in Gymnasium's order.
-    fn info(info: &Self::Info) -> Vec<(&'static str, f64)>;
+    fn info(&self, info: &Self::Info) -> Vec<(&'static str, f64)>;
+}
+
+/// A task's constructor arguments `kwargs` as `T`, a serde struct with Gymnasium's names and
+/// defaults that refuses unknown fields: the error names the argument and, for an unknown one,
+/// every argument `T` takes.
+pub fn parse_kwargs<T: DeserializeOwned>(kwargs: &EnvKwargs) -> Result<T, String> {
+    T::deserialize(toml::Value::Table(kwargs.clone())).map_err(|e| {
+        // toml's messages end in a newline; one line reads better after "env.kwargs of ...".
+        e.to_string().split_whitespace().collect::<Vec<_>>().join(" ")
+    })
+}
+
+/// Checks an argument's value, naming it and what it allows.
+pub fn check_arg(
+    ok: bool,
+    name: &str,
+    value: impl fmt::Debug,
+    allowed: &str,
+) -> Result<(), String> {
+    match ok {
+        true => Ok(()),
+        false => Err(format!("`{name}` = {value:?}: must be {allowed}")),
+    }
+}
+
+/// Checks a `(low, high)` range argument: finite or infinite ends, `low <= high`.
+pub fn check_range(name: &str, (low, high): (f64, f64)) -> Result<(), String> {
+    check_arg(
+        !low.is_nan() && !high.is_nan() && low <= high,
+        name,
+        (low, high),
+        "(low, high) with low <= high",
+    )
+}
+
+/// The arguments every v5 MuJoCo task takes from Gymnasium's `MujocoEnv`, checked.
+pub fn check_common_args(frame_skip: usize, reset_noise_scale: f64) -> Result<(), String> {
+    check_arg(frame_skip >= 1, "frame_skip", frame_skip, ">= 1")?;
+    check_arg(
+        reset_noise_scale.is_finite() && reset_noise_scale >= 0.0,
+        "reset_noise_scale",
+        reset_noise_scale,
+        "finite and >= 0",
+    )
+}
+
+/// Checks that reward weights are finite.
+pub fn check_weights(weights: &[(&str, f64)]) -> Result<(), String> {
+    weights.iter().try_for_each(|&(name, w)| check_arg(w.is_finite(), name, w, "finite"))
 }
 
 /// The fields of MuJoCo's free camera that an env's `DEFAULT_CAMERA_CONFIG` sets in Gymnasium
 /// (`mujoco_rendering.py`, `_set_cam_config`), after the viewer has aimed the camera at the
 /// median geom position from `model.stat.extent` away. `None` leaves a field as that left it.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct CameraConfig {
     /// `trackbodyid`: read by tracking cameras only, so by none of Gymnasium's frames.
     pub trackbodyid: Option<i32>,
@@ -85,12 +167,19 @@ pub struct CameraConfig {
     pub lookat: Option<[f64; 3]>,
     /// `elevation` in degrees.
     pub elevation: Option<f64>,
+    /// `azimuth` in degrees.
+    pub azimuth: Option<f64>,
 }
 
 impl CameraConfig {
     /// No field set (an env without `DEFAULT_CAMERA_CONFIG`).
-    pub const NONE: CameraConfig =
-        CameraConfig { trackbodyid: None, distance: None, lookat: None, elevation: None };
+    pub const NONE: CameraConfig = CameraConfig {
+        trackbodyid: None,
+        distance: None,
+        lookat: None,
+        elevation: None,
+        azimuth: None,
+    };
 }
 
 /// What a task's [`MujocoTask::step`] decides: the core adds the time limit and truncation.
@@ -138,15 +227,40 @@ pub fn model_path(env_id: &str, model_file: &str) -> Result<PathBuf, EnvError> {
     }
 }
 
-/// A task's MuJoCo model, loaded once and shared by all env copies (cloning is cheap).
-pub struct MujocoModel<T> {
-    model: Arc<MjModel>,
-    task: PhantomData<T>,
+/// Where a task's [`MujocoTask::model_file`] is: as Gymnasium resolves `xml_file`, a path
+/// starting with `/`, `.` or `~` is the user's own file; any other name is one of the models
+/// `scripts/setup_mujoco.sh` installs ([`model_path`]).
+pub fn task_model_path(env_id: &str, model_file: &str) -> Result<PathBuf, EnvError> {
+    let own = if let Some(rest) = model_file.strip_prefix("~/") {
+        let home = std::env::var_os("HOME").ok_or_else(|| {
+            EnvError::Setup(format!("{env_id}: xml_file {model_file:?}: HOME is not set"))
+        })?;
+        Some(PathBuf::from(home).join(rest))
+    } else if model_file.starts_with('/') || model_file.starts_with('.') {
+        Some(PathBuf::from(model_file))
+    } else {
+        None
+    };
+    match own {
+        Some(path) if path.is_file() => Ok(path),
+        Some(path) => Err(EnvError::BadKwargs(format!(
+            "env.kwargs of {env_id}: `xml_file` = {model_file:?}: {} is not a file",
+            path.display()
+        ))),
+        None => model_path(env_id, model_file),
+    }
 }
 
-impl<T> Clone for MujocoModel<T> {
+/// A task's MuJoCo model, loaded once and shared by all env copies (cloning is cheap), with
+/// the task (its constructor arguments) it was loaded for.
+pub struct MujocoModel<T> {
+    model: Arc<MjModel>,
+    task: T,
+}
+
+impl<T: Clone> Clone for MujocoModel<T> {
     fn clone(&self) -> Self {
-        MujocoModel { model: Arc::clone(&self.model), task: PhantomData }
+        MujocoModel { model: Arc::clone(&self.model), task: self.task.clone() }
     }
 }
 
@@ -157,13 +271,33 @@ impl<T: MujocoTask> fmt::Debug for MujocoModel<T> {
 }
 
 impl<T: MujocoTask> MujocoModel<T> {
-    /// Loads the task's model from where [`model_path`] finds it.
+    /// Loads the model of the task at its default arguments from where [`model_path`] finds it.
     pub fn load_default() -> Result<Self, EnvError> {
-        Self::load(model_path(T::ID, T::MODEL_FILE)?)
+        Self::for_task(T::default())
     }
 
-    /// Loads a model from an MJCF file, checking that it has the task's sizes.
+    /// Loads the model `task` names ([`task_model_path`]), checking it as [`Self::load`] does.
+    pub fn for_task(task: T) -> Result<Self, EnvError> {
+        let path = task_model_path(T::ID, task.model_file())?;
+        let own = task.model_file() != T::MODEL_FILE;
+        Self::load_with(path, task).map_err(|e| match e {
+            // A model of the user's that does not fit the task is a bad argument.
+            EnvError::Setup(why) if own => {
+                EnvError::BadKwargs(format!("env.kwargs of {}: `xml_file`: {why}", T::ID))
+            }
+            e => e,
+        })
+    }
+
+    /// Loads a model from an MJCF file for the task at its default arguments, checking that
+    /// it has the task's sizes.
     pub fn load(path: impl AsRef<Path>) -> Result<Self, EnvError> {
+        Self::load_with(path, T::default())
+    }
+
+    /// Loads a model from an MJCF file for `task`, checking that it has the task's sizes and
+    /// the bodies it reads by index.
+    pub fn load_with(path: impl AsRef<Path>, task: T) -> Result<Self, EnvError> {
         let path = path.as_ref();
         let setup_error = |why: String| EnvError::Setup(format!("{}: {why}", path.display()));
         // mujoco-rs panics on a path holding NUL.
@@ -189,7 +323,12 @@ impl<T: MujocoTask> MujocoModel<T> {
                 )));
             }
         }
-        Ok(MujocoModel { model: Arc::new(model), task: PhantomData })
+        Ok(MujocoModel { model: Arc::new(model), task })
+    }
+
+    /// The task (its constructor arguments) the model was loaded for.
+    pub fn task(&self) -> &T {
+        &self.task
     }
 
     /// The loaded MuJoCo model.
@@ -434,12 +573,14 @@ pub const WALKER_V5_INFO: [&str; 6] = [
 ];
 
 /// A v5 planar walker's step (`walker2d_v5.py`, `hopper_v5.py`): forward speed plus the healthy
-/// reward while `is_healthy` holds, minus the control cost; terminated once it does not.
+/// reward while `is_healthy` holds, minus the control cost; terminated once it does not, if
+/// `terminate_when_unhealthy`.
 pub fn walker_v5_step(
     sim: &mut MujocoSim,
     action: &[f64],
     weights: WalkerWeights,
-    is_healthy: fn(&MujocoSim) -> bool,
+    is_healthy: impl Fn(&MujocoSim) -> bool,
+    terminate_when_unhealthy: bool,
 ) -> Transition<WalkerV5Info> {
     let (x_position, x_velocity) = step_along_x(sim, action);
     let healthy = is_healthy(sim);
@@ -449,7 +590,7 @@ pub fn walker_v5_step(
     let reward = (forward_reward + healthy_reward) - ctrl_cost;
     let z_distance = sim.qpos()[1] - sim.init_qpos()[1];
     let info = [x_position, z_distance, x_velocity, forward_reward, -ctrl_cost, healthy_reward];
-    Transition { reward, terminated: !healthy, info }
+    Transition { reward, terminated: !healthy && terminate_when_unhealthy, info }
 }
 
 /// Names paired with their values, as [`MujocoTask::info`] returns them.
@@ -463,8 +604,14 @@ pub fn named<const N: usize>(
 /// `qpos[1..]` ++ `clip(qvel, ±velocity_clip)`: the observation of the planar walkers, which
 /// leaves out the x position so that the policy cannot depend on it.
 pub fn obs_without_x(sim: &MujocoSim, velocity_clip: f64) -> Vec<f64> {
-    let mut obs = Vec::with_capacity(sim.qpos().len() - 1 + sim.qvel().len());
-    obs.extend_from_slice(&sim.qpos()[1..]);
+    obs_walker(sim, velocity_clip, 1)
+}
+
+/// `qpos[skip..]` ++ `clip(qvel, ±velocity_clip)`: a planar walker's observation, with the x
+/// position (`skip` 0) or without it (`skip` 1).
+pub fn obs_walker(sim: &MujocoSim, velocity_clip: f64, skip: usize) -> Vec<f64> {
+    let mut obs = Vec::with_capacity(sim.qpos().len() - skip + sim.qvel().len());
+    obs.extend_from_slice(&sim.qpos()[skip..]);
     obs.extend(sim.qvel().iter().map(|v| v.clamp(-velocity_clip, velocity_clip)));
     obs
 }
@@ -646,37 +793,48 @@ pub struct MujocoEnv<T: MujocoTask> {
     elapsed: usize,
     /// The info of the last step; `None` after a reset, whose info is empty.
     last_info: Option<T::Info>,
+    task: T,
 }
 
 impl<T: MujocoTask> MujocoEnv<T> {
-    /// `mj_step` calls per env step (Gymnasium's `frame_skip`).
+    /// `mj_step` calls per env step at the default arguments (Gymnasium's `frame_skip`).
     pub const FRAME_SKIP: usize = T::FRAME_SKIP;
 
-    /// An env on `model`, at the model's default pose; call [`Env::reset`] before stepping.
+    /// An env on `model`, with the task it was loaded for, at the model's default pose; call
+    /// [`Env::reset`] before stepping.
     pub fn new(model: &MujocoModel<T>) -> Self {
+        let task = model.task.clone();
         let mj_model = model.mj_model();
         let ctrlrange = mj_model.actuator_ctrlrange();
         MujocoEnv {
             spec: EnvSpec {
                 id: T::ID.into(),
-                obs_dim: T::OBS_DIM,
+                obs_dim: task.obs_dim(),
                 action_space: ActionSpace::Box {
                     low: ctrlrange.iter().map(|r| r[0]).collect(),
                     high: ctrlrange.iter().map(|r| r[1]).collect(),
                 },
                 max_episode_steps: T::MAX_EPISODE_STEPS,
             },
-            sim: MujocoSim::new(model.shared(), T::FRAME_SKIP),
+            sim: MujocoSim::new(model.shared(), task.frame_skip()),
             rng: ChaCha8Rng::seed_from_u64(0),
             elapsed: 0,
             last_info: None,
+            task,
         }
     }
 
-    /// `n` copies on one model, loaded from where [`model_path`] finds it.
-    pub(crate) fn make_many(n: usize) -> Result<Vec<Box<dyn Env>>, EnvError> {
-        let model = MujocoModel::<T>::load_default()?;
+    /// `n` copies on one model, for the task with the constructor arguments `kwargs`.
+    pub(crate) fn make_many(n: usize, kwargs: &EnvKwargs) -> Result<Vec<Box<dyn Env>>, EnvError> {
+        let task = T::from_kwargs(kwargs)
+            .map_err(|e| EnvError::BadKwargs(format!("env.kwargs of {}: {e}", T::ID)))?;
+        let model = MujocoModel::for_task(task)?;
         Ok((0..n).map(|_| Box::new(Self::new(&model)) as Box<dyn Env>).collect())
+    }
+
+    /// The task, with its constructor arguments.
+    pub fn task(&self) -> &T {
+        &self.task
     }
 
     /// The simulation, read-only.
@@ -703,7 +861,7 @@ impl<T: MujocoTask> MujocoEnv<T> {
         self.sim.data.qacc_warmstart_mut().copy_from_slice(qacc_warmstart);
         self.sim.data.set_time(time);
         self.sim.set_qpos_qvel(qpos, qvel);
-        Ok(T::observe(&self.sim))
+        Ok(self.task.observe(&self.sim))
     }
 
     fn snapshot_error(e: impl fmt::Display) -> EnvError {
@@ -735,16 +893,16 @@ impl<T: MujocoTask> Env for MujocoEnv<T> {
             self.rng = ChaCha8Rng::seed_from_u64(seed);
         }
         self.sim.data.reset();
-        let (qpos, qvel) = T::initial_state(&self.sim, &mut self.rng);
+        let (qpos, qvel) = self.task.initial_state(&self.sim, &mut self.rng);
         self.elapsed = 0;
         self.last_info = None;
         self.sim.set_qpos_qvel(&qpos, &qvel);
-        T::observe(&self.sim)
+        self.task.observe(&self.sim)
     }
 
     fn step(&mut self, action: Action<'_>) -> Result<Step, EnvError> {
         let action = self.spec.box_action(action)?;
-        let Transition { reward, terminated, info } = T::step(&mut self.sim, action);
+        let Transition { reward, terminated, info } = self.task.step(&mut self.sim, action);
         self.elapsed += 1;
         self.last_info = Some(info);
         let mut truncated = self.elapsed >= T::MAX_EPISODE_STEPS;
@@ -757,7 +915,7 @@ impl<T: MujocoTask> Env for MujocoEnv<T> {
             );
             truncated = true;
         }
-        Ok(Step { obs: T::observe(&self.sim), reward, terminated, truncated })
+        Ok(Step { obs: self.task.observe(&self.sim), reward, terminated, truncated })
     }
 
     fn state(&self) -> Vec<f64> {
@@ -769,11 +927,11 @@ impl<T: MujocoTask> Env for MujocoEnv<T> {
         check_state("state (qpos ++ qvel)", state, nq + nv)?;
         let (qpos, qvel) = state.split_at(nq);
         self.sim.set_qpos_qvel(qpos, qvel);
-        Ok(T::observe(&self.sim))
+        Ok(self.task.observe(&self.sim))
     }
 
     fn info(&self) -> Vec<(&'static str, f64)> {
-        self.last_info.as_ref().map(T::info).unwrap_or_default()
+        self.last_info.as_ref().map(|info| self.task.info(info)).unwrap_or_default()
     }
 
     fn snapshot(&self) -> Result<serde_json::Value, EnvError> {

@@ -34,7 +34,7 @@ const GOAL: usize = 12;
 /// object and the goal. Action (7): joint torques within ±2. Reward, after the step:
 /// `-|object - goal| - 0.1 |action|² - 0.5 |object - tip|`. Never terminates; truncated at
 /// the 100th step. Info: `reward_dist`, `reward_ctrl`, `reward_near`.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct PusherV5Task;
 
 /// Pusher-v5 as an [`Env`](super::Env).
@@ -65,7 +65,7 @@ impl MujocoTask for PusherV5Task {
     /// `(reward_dist, reward_ctrl, reward_near)`.
     type Info = [f64; 3];
 
-    fn initial_state(sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
+    fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
         // The arm starts exactly at `init_qpos`; Gymnasium's reset writes the object and goal
         // into `init_qpos` itself (it aliases it), which no later reset reads.
         let mut qpos = sim.init_qpos().to_vec();
@@ -84,7 +84,7 @@ impl MujocoTask for PusherV5Task {
         (qpos, qvel)
     }
 
-    fn observe(sim: &MujocoSim) -> Vec<f64> {
+    fn observe(&self, sim: &MujocoSim) -> Vec<f64> {
         let mut obs = Vec::with_capacity(Self::OBS_DIM);
         obs.extend_from_slice(&sim.qpos()[..7]);
         obs.extend_from_slice(&sim.qvel()[..7]);
@@ -94,7 +94,7 @@ impl MujocoTask for PusherV5Task {
         obs
     }
 
-    fn step(sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
+    fn step(&self, sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
         sim.do_simulation(action);
         let reward_near = -norm(&between(sim, OBJECT, TIPS_ARM)) * REWARD_NEAR_WEIGHT;
         let reward_dist = -norm(&between(sim, OBJECT, GOAL)) * REWARD_DIST_WEIGHT;
@@ -103,7 +103,7 @@ impl MujocoTask for PusherV5Task {
         Transition { reward, terminated: false, info: [reward_dist, reward_ctrl, reward_near] }
     }
 
-    fn info(&[dist, ctrl, near]: &Self::Info) -> Vec<(&'static str, f64)> {
+    fn info(&self, &[dist, ctrl, near]: &Self::Info) -> Vec<(&'static str, f64)> {
         vec![("reward_dist", dist), ("reward_ctrl", ctrl), ("reward_near", near)]
     }
 }

@@ -30,7 +30,7 @@ const TARGET: usize = 4;
 /// step's simulation from the kinematics as they were, is `-|fingertip - target| - |action|²`
 /// (raw action). The episode never terminates; it is truncated at the 50th step. Info:
 /// `reward_dist`, `reward_ctrl`.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct ReacherTask;
 
 /// Reacher-v4 as an [`Env`](super::Env).
@@ -60,7 +60,7 @@ impl MujocoTask for ReacherTask {
     /// `(reward_dist, reward_ctrl)`.
     type Info = (f64, f64);
 
-    fn initial_state(sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
+    fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
         let mut qpos = uniform_noise(rng, sim.init_qpos(), ARM_NOISE_SCALE);
         let goal = loop {
             let goal = [0, 1].map(|_| rng.random_range(-GOAL_RADIUS..GOAL_RADIUS));
@@ -74,7 +74,7 @@ impl MujocoTask for ReacherTask {
         (qpos, qvel)
     }
 
-    fn observe(sim: &MujocoSim) -> Vec<f64> {
+    fn observe(&self, sim: &MujocoSim) -> Vec<f64> {
         let (qpos, qvel) = (sim.qpos(), sim.qvel());
         let mut obs = Vec::with_capacity(Self::OBS_DIM);
         obs.extend(qpos[..2].iter().map(|a| a.cos()));
@@ -85,7 +85,7 @@ impl MujocoTask for ReacherTask {
         obs
     }
 
-    fn step(sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
+    fn step(&self, sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
         let reward_dist = -norm(&fingertip_to_target(sim));
         let reward_ctrl = -sum_of_squares(action);
         let reward = reward_dist + reward_ctrl;
@@ -93,7 +93,7 @@ impl MujocoTask for ReacherTask {
         Transition { reward, terminated: false, info: (reward_dist, reward_ctrl) }
     }
 
-    fn info(&(reward_dist, reward_ctrl): &Self::Info) -> Vec<(&'static str, f64)> {
+    fn info(&self, &(reward_dist, reward_ctrl): &Self::Info) -> Vec<(&'static str, f64)> {
         vec![("reward_dist", reward_dist), ("reward_ctrl", reward_ctrl)]
     }
 }

@@ -22,7 +22,7 @@ const REWARD_CONTROL_WEIGHT: f64 = 1.0;
 /// joints' `qvel[0..2]`, and fingertip minus target in the plane. Action (2): joint torques.
 /// Reward, after the step: `-|fingertip - target| - |action|²`. Never terminates; truncated at
 /// the 50th step. Info: `reward_dist`, `reward_ctrl`.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct ReacherV5Task;
 
 /// Reacher-v5 as an [`Env`](super::Env).
@@ -44,17 +44,17 @@ impl MujocoTask for ReacherV5Task {
     /// `(reward_dist, reward_ctrl)`.
     type Info = (f64, f64);
 
-    fn initial_state(sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
-        ReacherTask::initial_state(sim, rng)
+    fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
+        ReacherTask.initial_state(sim, rng)
     }
 
-    fn observe(sim: &MujocoSim) -> Vec<f64> {
-        let mut obs = ReacherTask::observe(sim);
+    fn observe(&self, sim: &MujocoSim) -> Vec<f64> {
+        let mut obs = ReacherTask.observe(sim);
         obs.pop();
         obs
     }
 
-    fn step(sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
+    fn step(&self, sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
         sim.do_simulation(action);
         let reward_dist = -norm(&fingertip_to_target(sim)) * REWARD_DIST_WEIGHT;
         let reward_ctrl = -sum_of_squares(action) * REWARD_CONTROL_WEIGHT;
@@ -62,7 +62,7 @@ impl MujocoTask for ReacherV5Task {
         Transition { reward, terminated: false, info: (reward_dist, reward_ctrl) }
     }
 
-    fn info(&(reward_dist, reward_ctrl): &Self::Info) -> Vec<(&'static str, f64)> {
+    fn info(&self, &(reward_dist, reward_ctrl): &Self::Info) -> Vec<(&'static str, f64)> {
         vec![("reward_dist", reward_dist), ("reward_ctrl", reward_ctrl)]
     }
 }

@@ -21,7 +21,7 @@ const RESET_NOISE_SCALE: f64 = 0.1;
 /// is truncated at the 1000th step. Info: `reward_fwd`, `reward_ctrl`, `x_position`,
 /// `y_position`, `distance_from_origin`, `x_velocity`, `y_velocity`, `forward_reward`; the
 /// position is the front tip's `qpos[0..2]`.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct SwimmerTask;
 
 /// Swimmer-v4 as an [`Env`](super::Env).
@@ -47,15 +47,15 @@ impl MujocoTask for SwimmerTask {
     /// The step's progress in the plane and its control cost.
     type Info = (XyProgress, f64);
 
-    fn initial_state(sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
+    fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
         uniform_reset(sim, rng, RESET_NOISE_SCALE)
     }
 
-    fn observe(sim: &MujocoSim) -> Vec<f64> {
+    fn observe(&self, sim: &MujocoSim) -> Vec<f64> {
         obs_state_from(sim, 2)
     }
 
-    fn step(sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
+    fn step(&self, sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
         let progress = step_in_plane(sim, action, front_tip);
         let forward_reward = FORWARD_REWARD_WEIGHT * progress.velocity[0];
         let ctrl_cost = CTRL_COST_WEIGHT * sum_of_squares(action);
@@ -63,7 +63,7 @@ impl MujocoTask for SwimmerTask {
         Transition { reward, terminated: false, info: (progress, ctrl_cost) }
     }
 
-    fn info((progress, ctrl_cost): &Self::Info) -> Vec<(&'static str, f64)> {
+    fn info(&self, (progress, ctrl_cost): &Self::Info) -> Vec<(&'static str, f64)> {
         let forward_reward = FORWARD_REWARD_WEIGHT * progress.velocity[0];
         let mut info = vec![("reward_fwd", forward_reward), ("reward_ctrl", -ctrl_cost)];
         info.extend(xy_progress_info(progress));

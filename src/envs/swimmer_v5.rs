@@ -23,7 +23,7 @@ const RESET_NOISE_SCALE: f64 = 0.1;
 ///
 /// Observation (8): `qpos[2..5]` ++ `qvel`. Action (2): joint torques. Never terminates;
 /// truncated at the 1000th step.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct SwimmerV5Task;
 
 /// Swimmer-v5 as an [`Env`](super::Env).
@@ -49,15 +49,15 @@ impl MujocoTask for SwimmerV5Task {
 
     type Info = (XyProgress, f64);
 
-    fn initial_state(sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
+    fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
         uniform_reset(sim, rng, RESET_NOISE_SCALE)
     }
 
-    fn observe(sim: &MujocoSim) -> Vec<f64> {
+    fn observe(&self, sim: &MujocoSim) -> Vec<f64> {
         obs_state_from(sim, 2)
     }
 
-    fn step(sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
+    fn step(&self, sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
         let progress = step_in_plane(sim, action, front_tip);
         let forward_reward = FORWARD_REWARD_WEIGHT * progress.velocity[0];
         let ctrl_cost = CTRL_COST_WEIGHT * sum_of_squares(action);
@@ -65,7 +65,7 @@ impl MujocoTask for SwimmerV5Task {
         Transition { reward, terminated: false, info: (progress, ctrl_cost) }
     }
 
-    fn info((progress, ctrl_cost): &Self::Info) -> Vec<(&'static str, f64)> {
+    fn info(&self, (progress, ctrl_cost): &Self::Info) -> Vec<(&'static str, f64)> {
         let mut info = xy_progress_info(progress).to_vec();
         info.extend([
             ("reward_forward", FORWARD_REWARD_WEIGHT * progress.velocity[0]),

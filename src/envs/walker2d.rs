@@ -28,7 +28,7 @@ const OBS_VELOCITY_CLIP: f64 = 10.0;
 /// `clip(qvel, ±10)`. Action (6): motor commands; the control cost uses the raw action. The
 /// episode terminates when the torso leaves `0.8 < z < 2.0` or `-1 < angle < 1`, and is
 /// truncated at the 1000th step. Info: `x_position`, `x_velocity`.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct Walker2dTask;
 
 /// Walker2d-v4 as an [`Env`](super::Env).
@@ -58,19 +58,20 @@ impl MujocoTask for Walker2dTask {
         distance: Some(4.0),
         lookat: Some([0.0, 0.0, 1.15]),
         elevation: Some(-20.0),
+        azimuth: None,
     };
 
     type Info = XProgress;
 
-    fn initial_state(sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
+    fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
         uniform_reset(sim, rng, RESET_NOISE_SCALE)
     }
 
-    fn observe(sim: &MujocoSim) -> Vec<f64> {
+    fn observe(&self, sim: &MujocoSim) -> Vec<f64> {
         obs_without_x(sim, OBS_VELOCITY_CLIP)
     }
 
-    fn step(sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
+    fn step(&self, sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
         let (x_position, x_velocity) = step_along_x(sim, action);
         let ctrl_cost = CTRL_COST_WEIGHT * sum_of_squares(action);
         let forward_reward = FORWARD_REWARD_WEIGHT * x_velocity;
@@ -80,7 +81,7 @@ impl MujocoTask for Walker2dTask {
         Transition { reward, terminated, info: (x_position, x_velocity) }
     }
 
-    fn info(info: &Self::Info) -> Vec<(&'static str, f64)> {
+    fn info(&self, info: &Self::Info) -> Vec<(&'static str, f64)> {
         x_progress_info(info)
     }
 }

@@ -23,13 +23,13 @@ use crate::agents::Agent;
 use crate::buffer::Rollout;
 use crate::checks::Checks;
 use crate::config::{Config, ConfigError};
-use crate::envs::{EnvError, EnvSpec, VecEnv, make_many};
+use crate::envs::{EnvError, EnvSpec, VecEnv};
 use crate::seeding::{Stream, stream_seed};
 use run::Run;
 
 /// Builds `n` copies of the configured built-in env as a [`VecEnv`].
 pub fn build_venv(config: &Config, n: usize) -> Result<VecEnv, EnvError> {
-    VecEnv::new(make_many(&config.env.id, n)?, config.env.resolved_threads())
+    VecEnv::new(config.env.make_copies(n)?, config.env.resolved_threads())
 }
 
 /// The threads stepping a run's evaluation copies: evaluation in the background runs beside
@@ -91,12 +91,12 @@ pub fn train(
     config.validate("config")?;
     config.check_builtin_env("config")?;
     // One copy first: its spec sizes the buffers, which are checked before the rest is built.
-    let spec = make_many(&config.env.id, 1)?.remove(0).spec().clone();
+    let spec = config.env.make_copies(1)?.remove(0).spec().clone();
     check_net_fits(config, &spec, "config")?;
     check_memory(config.agent.n_steps(), config.env.n_envs, config.eval.episodes, &spec)?;
     let venv = build_venv(config, config.env.n_envs)?;
     let eval_venv =
-        VecEnv::new(make_many(&config.env.id, config.eval.episodes)?, eval_threads(config))?;
+        VecEnv::new(config.env.make_copies(config.eval.episodes)?, eval_threads(config))?;
     let mut agent = config.agent.build(&spec, &config.nn, config.train.seed);
     run_checked(config, options, observers, agent.as_mut(), venv, eval_venv)
 }

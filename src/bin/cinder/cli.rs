@@ -451,7 +451,7 @@ fn run_export(args: ExportArgs) -> Result<(), String> {
     let policy = Policy::load(&args.checkpoint).map_err(|e| e.to_string())?;
     let ckpt = policy.checkpoint();
     // An env that gives action masks gets a graph that takes them.
-    let mut env = cinder::envs::make_many(&ckpt.meta.env_id, 1).map_err(|e| e.to_string())?;
+    let mut env = ckpt.config.env.make_copies(1).map_err(|e| e.to_string())?;
     env[0].reset(Some(0));
     let options = ExportOptions { action_mask: env[0].action_mask().is_some() };
     let out = cinder::export::export_onnx(ckpt, policy.spec(), &args.output, options)

@@ -10,6 +10,7 @@ use std::f64::consts::FRAC_PI_2;
 
 use super::pygame::{Canvas, Rgb, rotate_rad};
 use super::{Frame, RenderError, Scene, SceneOptions, boxed};
+use crate::envs::EnvKwargs;
 
 /// Gymnasium's `SCREEN_DIM`.
 const SCREEN_DIM: u32 = 500;
@@ -37,7 +38,10 @@ impl AcrobotScene {
     }
 
     /// The scene of a registry entry.
-    pub fn make(options: &SceneOptions) -> Result<Box<dyn Scene>, RenderError> {
+    pub fn make(
+        options: &SceneOptions,
+        _kwargs: &EnvKwargs,
+    ) -> Result<Box<dyn Scene>, RenderError> {
         boxed(Self::new(options.width, options.height))
     }
 

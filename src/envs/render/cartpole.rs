@@ -8,6 +8,7 @@
 
 use super::pygame::{Canvas, Rgb, rotate_rad};
 use super::{Frame, RenderError, Scene, SceneOptions, boxed};
+use crate::envs::EnvKwargs;
 
 /// Gymnasium's `screen_width`, `screen_height`.
 const SCREEN: (u32, u32) = (600, 400);
@@ -35,7 +36,10 @@ impl CartPoleScene {
     }
 
     /// The scene of a registry entry.
-    pub fn make(options: &SceneOptions) -> Result<Box<dyn Scene>, RenderError> {
+    pub fn make(
+        options: &SceneOptions,
+        _kwargs: &EnvKwargs,
+    ) -> Result<Box<dyn Scene>, RenderError> {
         boxed(Self::new(options.width, options.height))
     }
 

@@ -23,6 +23,8 @@ mod pygame;
 
 use std::fmt;
 
+use super::EnvKwargs;
+
 /// An 8-bit RGB image, rows top to bottom, 3 bytes a pixel.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Frame {
@@ -116,8 +118,9 @@ pub struct SceneOptions {
     pub fast: bool,
 }
 
-/// Makes a scene.
-pub type MakeScene = fn(&SceneOptions) -> Result<Box<dyn Scene>, RenderError>;
+/// Makes a scene of an env with these constructor arguments (which a MuJoCo env's model and
+/// camera depend on; the envs that take none ignore them).
+pub type MakeScene = fn(&SceneOptions, &EnvKwargs) -> Result<Box<dyn Scene>, RenderError>;
 
 /// Whether this build can draw a registered env.
 #[derive(Debug, Clone, Copy)]
@@ -142,14 +145,25 @@ pub struct RenderEntry {
 }
 
 impl RenderEntry {
-    /// A scene of this env drawing frames as `options` ask.
+    /// A scene of this env at its default constructor arguments drawing frames as `options`
+    /// ask.
     pub fn scene(
         &self,
         env_id: &str,
         options: &SceneOptions,
     ) -> Result<Box<dyn Scene>, RenderError> {
+        self.scene_with(env_id, options, &EnvKwargs::new())
+    }
+
+    /// A scene of this env with the constructor arguments `kwargs` (`[env.kwargs]`).
+    pub fn scene_with(
+        &self,
+        env_id: &str,
+        options: &SceneOptions,
+        kwargs: &EnvKwargs,
+    ) -> Result<Box<dyn Scene>, RenderError> {
         match self.scene {
-            SceneBuild::Ready(make) => make(options),
+            SceneBuild::Ready(make) => make(options, kwargs),
             SceneBuild::FeatureDisabled(features) => {
                 Err(RenderError::FeatureDisabled { env: env_id.to_string(), features })
             }

@@ -10,6 +10,7 @@
 
 use super::pygame::{Canvas, Rgb, rotate_rad};
 use super::{Frame, RenderError, Scene, SceneOptions, boxed};
+use crate::envs::EnvKwargs;
 
 /// Gymnasium's `screen_width`, `screen_height`.
 const SCREEN: (u32, u32) = (600, 400);
@@ -53,12 +54,18 @@ impl MountainCarScene {
     }
 
     /// MountainCar-v0's scene for a registry entry.
-    pub fn make_discrete(options: &SceneOptions) -> Result<Box<dyn Scene>, RenderError> {
+    pub fn make_discrete(
+        options: &SceneOptions,
+        _kwargs: &EnvKwargs,
+    ) -> Result<Box<dyn Scene>, RenderError> {
         boxed(Self::new(options.width, options.height, "MountainCar-v0", GOAL_DISCRETE))
     }
 
     /// MountainCarContinuous-v0's scene for a registry entry.
-    pub fn make_continuous(options: &SceneOptions) -> Result<Box<dyn Scene>, RenderError> {
+    pub fn make_continuous(
+        options: &SceneOptions,
+        _kwargs: &EnvKwargs,
+    ) -> Result<Box<dyn Scene>, RenderError> {
         let env = "MountainCarContinuous-v0";
         boxed(Self::new(options.width, options.height, env, GOAL_CONTINUOUS))
     }

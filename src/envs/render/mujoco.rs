@@ -29,6 +29,7 @@ use mujoco_rs::prelude::{MjData, MjModel, MjtCamera, MjtObjBase, MjvCamera};
 use mujoco_rs::renderer::MjRenderer;
 
 use super::{Frame, RenderError, Scene, SceneOptions, boxed};
+use crate::envs::EnvKwargs;
 use crate::envs::mujoco::{CameraConfig, MujocoModel, MujocoTask};
 
 /// Side of the shadow map of `--fast` frames (Gymnasium's, the models', is 4096): the shadow
@@ -39,17 +40,20 @@ pub const FAST_SHADOW_SIZE: i32 = 1024;
 pub struct MujocoScene<T: MujocoTask> {
     data: MjData<Arc<MjModel>>,
     renderer: MjRenderer,
+    /// The task's `default_camera_config`.
+    camera: CameraConfig,
     /// The free camera is aimed at the first frame drawn, as Gymnasium's viewer is made then.
     aimed: bool,
     task: PhantomData<T>,
 }
 
 impl<T: MujocoTask> MujocoScene<T> {
-    /// Opens MuJoCo's offscreen renderer for `width × height` frames of the task's model;
-    /// `fast` draws with a [`FAST_SHADOW_SIZE`] shadow map and no multisampling.
-    pub fn new(width: u32, height: u32, fast: bool) -> Result<Self, RenderError> {
+    /// Opens MuJoCo's offscreen renderer for `width × height` frames of `task`'s model, from
+    /// its camera; `fast` draws with a [`FAST_SHADOW_SIZE`] shadow map and no multisampling.
+    pub fn new(task: T, width: u32, height: u32, fast: bool) -> Result<Self, RenderError> {
         let backend = |e: String| RenderError::Backend(e);
-        let mut model = MujocoModel::<T>::load_default()
+        let camera_config = task.camera();
+        let mut model = MujocoModel::<T>::for_task(task)
             .map_err(|e| backend(e.to_string()))?
             .mj_model()
             .clone();
@@ -86,12 +90,15 @@ impl<T: MujocoTask> MujocoScene<T> {
                      scripts/setup_render.sh to install Mesa's software EGL"
                 ))
             })?;
-        Ok(MujocoScene { data: MjData::new(model), renderer, aimed: false, task: PhantomData })
+        let data = MjData::new(model);
+        Ok(MujocoScene { data, renderer, camera: camera_config, aimed: false, task: PhantomData })
     }
 
-    /// The scene of a registry entry.
-    pub fn make(options: &SceneOptions) -> Result<Box<dyn Scene>, RenderError> {
-        boxed(Self::new(options.width, options.height, options.fast))
+    /// The scene of a registry entry, for the task with the constructor arguments `kwargs`.
+    pub fn make(options: &SceneOptions, kwargs: &EnvKwargs) -> Result<Box<dyn Scene>, RenderError> {
+        let task = T::from_kwargs(kwargs)
+            .map_err(|e| RenderError::Backend(format!("env.kwargs of {}: {e}", T::ID)))?;
+        boxed(Self::new(task, options.width, options.height, options.fast))
     }
 
     /// Gymnasium's `OffScreenViewer._init_camera` on the current data, then the env's
@@ -104,7 +111,7 @@ impl<T: MujocoTask> MujocoScene<T> {
             *lookat = median(positions.iter().map(|p| p[axis]).collect());
         }
         camera.distance = extent;
-        let CameraConfig { trackbodyid, distance, lookat, elevation } = T::CAMERA;
+        let CameraConfig { trackbodyid, distance, lookat, elevation, azimuth } = self.camera;
         if let Some(id) = trackbodyid {
             camera.trackbodyid = id;
         }
@@ -116,6 +123,9 @@ impl<T: MujocoTask> MujocoScene<T> {
         }
         if let Some(elevation) = elevation {
             camera.elevation = elevation;
+        }
+        if let Some(azimuth) = azimuth {
+            camera.azimuth = azimuth;
         }
     }
 }

@@ -10,6 +10,7 @@ use std::f32::consts::PI;
 use tiny_skia::{Color, FillRule, Paint, Path, PathBuilder, Pixmap, Stroke, Transform};
 
 use super::{Frame, RenderError, Scene, SceneOptions, boxed};
+use crate::envs::EnvKwargs;
 
 /// The world's half width (Gymnasium's `bound`).
 const BOUND: f32 = 2.2;
@@ -28,7 +29,10 @@ impl PendulumScene {
     }
 
     /// The scene of a registry entry.
-    pub fn make(options: &SceneOptions) -> Result<Box<dyn Scene>, RenderError> {
+    pub fn make(
+        options: &SceneOptions,
+        _kwargs: &EnvKwargs,
+    ) -> Result<Box<dyn Scene>, RenderError> {
         boxed(Self::new(options.width, options.height))
     }
 

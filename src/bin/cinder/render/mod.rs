@@ -23,6 +23,7 @@ use clap::Args;
 use crate::eval::{chosen_eval_seed, eval_line};
 use canvas::{Canvas, text_scale};
 use cinder::checkpoint::Checkpoint;
+use cinder::envs::EnvKwargs;
 use cinder::envs::render::{Frame, RenderEntry, Scene, SceneOptions};
 use encode::{FrameSink, Output};
 use record::Played;
@@ -87,6 +88,7 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
         opened.push((dir, Checkpoint::open(dir).map_err(|e| e.to_string())?));
     }
     let env_id = opened[0].1.config.env.id.clone();
+    let kwargs = opened[0].1.config.env.kwargs.clone();
     if let Some((dir, other)) = opened.iter().find(|(_, c)| c.config.env.id != env_id) {
         return Err(format!(
             "{} is a {} checkpoint, {} is {env_id}: tiles must show one env; render them apart",
@@ -95,10 +97,18 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
             opened[0].0.display()
         ));
     }
+    if let Some((dir, _)) = opened.iter().find(|(_, c)| c.config.env.kwargs != kwargs) {
+        return Err(format!(
+            "{} and {} are of {env_id} with other env.kwargs: tiles must show one env; render \
+             them apart",
+            dir.display(),
+            opened[0].0.display()
+        ));
+    }
     let look = env_look(&env_id)?;
     let (width, height) = (args.width.unwrap_or(look.width), args.height.unwrap_or(look.height));
     let options = SceneOptions { width, height, fast: args.fast };
-    let mut scene = look.scene(&env_id, &options).map_err(|e| e.to_string())?;
+    let mut scene = look.scene_with(&env_id, &options, &kwargs).map_err(|e| e.to_string())?;
     let seed = chosen_eval_seed(&opened[0].1.config, args.seed, args.episodes_of_run_seed);
     let mut tiles = Vec::new();
     for (dir, ckpt) in &opened {
@@ -109,7 +119,7 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
         println!("  returns: {}", returns.join(", "));
         tiles.push(Tile { label: dir.display().to_string(), played });
     }
-    let movie = Movie { tiles: &tiles, env_id, look, options };
+    let movie = Movie { tiles: &tiles, env_id, kwargs, look, options };
     movie.write(scene.as_mut(), &output, args.fps.unwrap_or(look.fps))
 }
 
@@ -128,6 +138,8 @@ enum Stop {
 struct Movie<'a> {
     tiles: &'a [Tile],
     env_id: String,
+    /// Its constructor arguments (a MuJoCo env's model and camera).
+    kwargs: EnvKwargs,
     /// The env's registry entry for drawing.
     look: RenderEntry,
     /// What each tile's scene draws.
@@ -266,7 +278,7 @@ impl Movie<'_> {
         lanes: usize,
         sender: SyncSender<Result<Frame, String>>,
     ) {
-        let mut scene = match self.look.scene(&self.env_id, &self.options) {
+        let mut scene = match self.look.scene_with(&self.env_id, &self.options, &self.kwargs) {
             Ok(scene) => scene,
             Err(e) => return drop(sender.send(Err(e.to_string()))),
         };

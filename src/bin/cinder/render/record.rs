@@ -4,7 +4,6 @@
 use std::path::Path;
 
 use cinder::checkpoint::Checkpoint;
-use cinder::envs::make_many;
 use cinder::policy::Policy;
 pub use cinder::record::Played;
 
@@ -12,7 +11,7 @@ pub use cinder::record::Played;
 /// `ckpt`) from `seed`, exactly as `cinder eval --episodes N --seed S` does.
 pub fn play(dir: &Path, ckpt: &Checkpoint, episodes: usize, seed: u64) -> Result<Played, String> {
     let config = &ckpt.config;
-    let envs = make_many(&config.env.id, episodes).map_err(|e| e.to_string())?;
+    let envs = config.env.make_copies(episodes).map_err(|e| e.to_string())?;
     let spec = envs[0].spec().clone();
     let mut policy = Policy::load_for(dir, &spec).map_err(|e| format!("{}: {e}", dir.display()))?;
     cinder::record::play(&mut policy, envs, config.env.resolved_threads(), seed)
