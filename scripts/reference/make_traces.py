@@ -260,21 +260,27 @@ def humanoid_stand():
 
 
 def hopper_cause(env):
+    # v5 envs keep their (possibly non-default) ranges; v4's are these defaults.
+    lo_s, hi_s = getattr(env, "_healthy_state_range", (-100.0, 100.0))
+    lo_z, hi_z = getattr(env, "_healthy_z_range", (0.7, float("inf")))
+    lo_a, hi_a = getattr(env, "_healthy_angle_range", (-0.2, 0.2))
     z, angle = env.data.qpos[1:3]
     state = env.state_vector()[2:]
     causes = []
-    if not np.all(np.logical_and(-100.0 < state, state < 100.0)):
+    if not np.all(np.logical_and(lo_s < state, state < hi_s)):
         causes.append("state")
-    if not 0.7 < z < float("inf"):
+    if not lo_z < z < hi_z:
         causes.append("z")
-    if not -0.2 < angle < 0.2:
+    if not lo_a < angle < hi_a:
         causes.append("angle")
     return "+".join(causes)
 
 
 def walker2d_cause(env):
+    lo_z, hi_z = getattr(env, "_healthy_z_range", (0.8, 2.0))
+    lo_a, hi_a = getattr(env, "_healthy_angle_range", (-1.0, 1.0))
     z, angle = env.data.qpos[1:3]
-    c = [n for n, ok in (("z", 0.8 < z < 2.0), ("angle", -1.0 < angle < 1.0)) if not ok]
+    c = [n for n, ok in (("z", lo_z < z < hi_z), ("angle", lo_a < angle < hi_a)) if not ok]
     return "+".join(c)
 
 
@@ -302,14 +308,15 @@ def inverted_double_pendulum_cause(env):
 # The suite: per env, (pattern, seed, pattern_params, policy, set_state or None, step cap or None).
 
 
-def ep(pattern, seed, params, policy, set_state=None, cap=None):
-    return dict(pattern=pattern, seed=seed, params=params, policy=policy, set_state=set_state, cap=cap)
+def ep(pattern, seed, params, policy, set_state=None, cap=None, kwargs=None):
+    return dict(pattern=pattern, seed=seed, params=params, policy=policy, set_state=set_state, cap=cap,
+                kwargs=kwargs or {})
 
 
-def uniform_ep(pattern, seed, bound, scale, cap=None, set_state=None):
+def uniform_ep(pattern, seed, bound, scale, cap=None, set_state=None, kwargs=None):
     lo, hi = -scale * bound, scale * bound
     params = {"action_seed": 2000 + seed, "low": lo, "high": hi}
-    return ep(pattern, seed, params, random_uniform(lo, hi), set_state=set_state, cap=cap)
+    return ep(pattern, seed, params, random_uniform(lo, hi), set_state=set_state, cap=cap, kwargs=kwargs)
 
 
 def suite():
@@ -508,7 +515,50 @@ def v5(s):
             ),
         ],
     )
-    for v4 in ("Hopper-v4", "HalfCheetah-v4", "Swimmer-v4", "InvertedPendulum-v4",
+    # Non-default constructor arguments: every argument of the two walkers but the model and
+    # the camera, each off its default.
+    s["Walker2d-v5"]["episodes"].append(
+        uniform_ep(
+            "kwargs_random_uniform",
+            71,
+            1.0,
+            1.0,
+            cap=300,
+            kwargs=dict(
+                frame_skip=2,
+                forward_reward_weight=2.0,
+                ctrl_cost_weight=0.01,
+                healthy_reward=0.5,
+                terminate_when_unhealthy=False,
+                healthy_z_range=(0.9, 1.9),
+                healthy_angle_range=(-0.5, 0.5),
+                reset_noise_scale=0.1,
+                exclude_current_positions_from_observation=False,
+            ),
+        )
+    )
+    hopper_v5 = [dict(e) for e in s["Hopper-v4"]["episodes"]]
+    hopper_v5.append(
+        uniform_ep(
+            "kwargs_random_uniform",
+            73,
+            1.0,
+            1.0,
+            kwargs=dict(
+                frame_skip=5,
+                forward_reward_weight=0.5,
+                ctrl_cost_weight=0.1,
+                healthy_reward=2.0,
+                healthy_state_range=(-50.0, 50.0),
+                healthy_z_range=(0.6, 3.0),
+                healthy_angle_range=(-0.4, 0.4),
+                reset_noise_scale=0.02,
+                exclude_current_positions_from_observation=False,
+            ),
+        )
+    )
+    s["Hopper-v5"] = dict(cause=hopper_cause, episodes=hopper_v5)
+    for v4 in ("HalfCheetah-v4", "Swimmer-v4", "InvertedPendulum-v4",
                "InvertedDoublePendulum-v4", "Reacher-v4", "Ant-v4", "Humanoid-v4",
                "HumanoidStandup-v4"):
         s[v4.replace("-v4", "-v5")] = s[v4]
@@ -538,7 +588,8 @@ def dumps(obj):
 
 
 def record(env_id, spec, episode):
-    env = gym.make(env_id)
+    # Constructor arguments other than the defaults (v5 envs), as `gymnasium.make` takes them.
+    env = gym.make(env_id, **episode.get("kwargs", {}))
     u = env.unwrapped
     obs, _ = env.reset(seed=episode["seed"])
     set_state = episode["set_state"] is not None
@@ -601,6 +652,7 @@ def record(env_id, spec, episode):
         "seed": episode["seed"],
         "pattern": episode["pattern"],
         "pattern_params": episode["params"],
+        "kwargs": episode.get("kwargs", {}),
         "init": init,
         "obs0": obs0,
         "n_steps": len(steps),

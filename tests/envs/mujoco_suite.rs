@@ -26,6 +26,9 @@ struct Header {
     n_steps: usize,
     /// `"terminated"`, `"truncated"`, or `"capped"` (stopped by the recorder).
     end: String,
+    /// Constructor arguments the episode's env was made with (none: the defaults).
+    #[serde(default)]
+    kwargs: serde_json::Map<String, serde_json::Value>,
 }
 
 #[derive(Deserialize)]
@@ -80,6 +83,20 @@ pub struct Trace {
     name: String,
     header: Header,
     steps: Vec<TraceStep>,
+}
+
+impl Trace {
+    /// The model of the env the episode was recorded on: `T` with the trace's constructor
+    /// arguments.
+    pub fn model<T: MujocoTask>(&self) -> MujocoModel<T> {
+        let json = serde_json::Value::Object(self.header.kwargs.clone());
+        let kwargs = match toml::Value::try_from(json).expect("TOML-able kwargs") {
+            toml::Value::Table(table) => table,
+            other => panic!("{}: kwargs {other}", self.name),
+        };
+        let task = T::from_kwargs(&kwargs).unwrap_or_else(|e| panic!("{}: {e}", self.name));
+        MujocoModel::for_task(task).expect("run scripts/setup_mujoco.sh")
+    }
 }
 
 /// How a replay puts the env into the trace's initial state.

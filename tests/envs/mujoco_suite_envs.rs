@@ -43,9 +43,10 @@ fn model<T: MujocoTask>() -> MujocoModel<T> {
 }
 
 fn check_replays<T: MujocoTask>(facts: Facts) {
-    let model = model::<T>();
     let (prefix, count) = facts.traces;
     for trace in &traces(prefix, T::ID, count) {
+        // The trace's constructor arguments, Gymnasium's defaults unless it names others.
+        let model = trace.model::<T>();
         replay(&model, trace, Start::SimState);
         // Every trace starts from a reset-like state (zero warm start, time 0), so the
         // Env::set_state path must reproduce all of them too.
@@ -266,7 +267,7 @@ suite_env!(
     walker2d_v5,
     Walker2dV5Task,
     Facts {
-        traces: ("walker2d_v5", 4),
+        traces: ("walker2d_v5", 5),
         obs_dim: 17,
         action_bound: 1.0,
         max_episode_steps: 1000,
@@ -283,7 +284,7 @@ suite_env!(
     hopper_v5,
     HopperV5Task,
     Facts {
-        traces: ("hopper_v5", 5),
+        traces: ("hopper_v5", 6),
         obs_dim: 11,
         action_bound: 1.0,
         max_episode_steps: 1000,
