@@ -18,7 +18,7 @@ mod reference;
 
 pub use reference::{reference_markdown, reference_toml};
 
-use crate::agents::AgentConfig;
+pub use crate::agents::AgentConfig;
 pub use crate::checks::{Checks, ConfigError};
 use crate::envs::{EnvError, REGISTRY};
 use crate::nn::NetConfig;

@@ -692,6 +692,17 @@ mod tests {
                 "Ant-v4",
                 "Humanoid-v4",
                 "HumanoidStandup-v4",
+                "Walker2d-v5",
+                "Hopper-v5",
+                "HalfCheetah-v5",
+                "Swimmer-v5",
+                "InvertedPendulum-v5",
+                "InvertedDoublePendulum-v5",
+                "Reacher-v5",
+                "Ant-v5",
+                "Humanoid-v5",
+                "HumanoidStandup-v5",
+                "Pusher-v5",
             ]
         );
     }

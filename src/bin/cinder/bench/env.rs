@@ -18,9 +18,11 @@ use rand_chacha::ChaCha8Rng;
 
 use cinder::envs::mujoco::{MujocoEnv, MujocoModel, MujocoTask};
 use cinder::envs::{
-    Action, AntTask, Env, EnvError, HalfCheetahTask, HopperTask, HumanoidStandupTask, HumanoidTask,
-    InvertedDoublePendulumTask, InvertedPendulumTask, ReacherTask, SwimmerTask, VecEnv,
-    Walker2dTask,
+    Action, AntTask, AntV5Task, Env, EnvError, HalfCheetahTask, HalfCheetahV5Task, HopperTask,
+    HopperV5Task, HumanoidStandupTask, HumanoidStandupV5Task, HumanoidTask, HumanoidV5Task,
+    InvertedDoublePendulumTask, InvertedDoublePendulumV5Task, InvertedPendulumTask,
+    InvertedPendulumV5Task, PusherV5Task, ReacherTask, ReacherV5Task, SwimmerTask, SwimmerV5Task,
+    VecEnv, Walker2dTask, Walker2dV5Task,
 };
 
 /// A benchmark of one task.
@@ -38,6 +40,17 @@ pub const BENCHED: &[(&str, TaskBench)] = &[
     (AntTask::ID, bench_task::<AntTask>),
     (HumanoidTask::ID, bench_task::<HumanoidTask>),
     (HumanoidStandupTask::ID, bench_task::<HumanoidStandupTask>),
+    (Walker2dV5Task::ID, bench_task::<Walker2dV5Task>),
+    (HopperV5Task::ID, bench_task::<HopperV5Task>),
+    (HalfCheetahV5Task::ID, bench_task::<HalfCheetahV5Task>),
+    (SwimmerV5Task::ID, bench_task::<SwimmerV5Task>),
+    (InvertedPendulumV5Task::ID, bench_task::<InvertedPendulumV5Task>),
+    (InvertedDoublePendulumV5Task::ID, bench_task::<InvertedDoublePendulumV5Task>),
+    (ReacherV5Task::ID, bench_task::<ReacherV5Task>),
+    (AntV5Task::ID, bench_task::<AntV5Task>),
+    (HumanoidV5Task::ID, bench_task::<HumanoidV5Task>),
+    (HumanoidStandupV5Task::ID, bench_task::<HumanoidStandupV5Task>),
+    (PusherV5Task::ID, bench_task::<PusherV5Task>),
 ];
 /// Untimed steps before each measurement (caches, CPU clock).
 const WARMUP_STEPS: usize = 200;
