@@ -109,7 +109,9 @@ fn out_of_range_values_name_key_value_and_range() {
             "env.id = \"Foo-v0\" is not allowed (allowed: Pendulum-v1, CartPole-v1, Acrobot-v1, \
              MountainCar-v0, MountainCarContinuous-v0, Walker2d-v4, Hopper-v4, HalfCheetah-v4, \
              Swimmer-v4, InvertedPendulum-v4, InvertedDoublePendulum-v4, \
-             Reacher-v4, Ant-v4, Humanoid-v4, HumanoidStandup-v4)",
+             Reacher-v4, Ant-v4, Humanoid-v4, HumanoidStandup-v4, Walker2d-v5, Hopper-v5, \
+             HalfCheetah-v5, Swimmer-v5, InvertedPendulum-v5, InvertedDoublePendulum-v5, \
+             Reacher-v5, Ant-v5, Humanoid-v5, HumanoidStandup-v5, Pusher-v5)",
         ),
         (
             "agent.minibatch_size=1000",
@@ -124,6 +126,82 @@ fn out_of_range_values_name_key_value_and_range() {
         let e = err(BASE, &[set]);
         assert!(e.contains(want), "--set {set}: {e}");
     }
+}
+
+/// `[env.kwargs]`: an unknown argument, a bad value, or any argument for an env that takes
+/// none is a one-line error naming the file, the env and the argument, before anything runs.
+#[cfg(feature = "mujoco")]
+#[test]
+fn env_kwargs_errors_name_the_env_and_the_argument() {
+    let config = |id: &str, kwargs: &str| {
+        format!("[env]\nid = \"{id}\"\nn_envs = 1\n[env.kwargs]\n{kwargs}\n")
+    };
+    for (id, kwargs, want) in [
+        (
+            "Walker2d-v5",
+            "foo = 1",
+            "test.toml: env.kwargs of Walker2d-v5: unknown field `foo`, expected one of `xml_file`",
+        ),
+        (
+            "Hopper-v5",
+            "frame_skip = 0",
+            "test.toml: env.kwargs of Hopper-v5: `frame_skip` = 0: must be >= 1",
+        ),
+        (
+            "Hopper-v5",
+            "healthy_z_range = [1.0, 0.5]",
+            "`healthy_z_range` = (1.0, 0.5): must be (low, high) with low <= high",
+        ),
+        ("Walker2d-v5", "healthy_reward = \"a\"", "invalid type: string \"a\", expected f64"),
+        (
+            "Walker2d-v5",
+            "xml_file = \"./no/such.xml\"",
+            "`xml_file` = \"./no/such.xml\": ./no/such.xml is not a file",
+        ),
+        (
+            "Walker2d-v4",
+            "healthy_reward = 2.0",
+            "env.kwargs of Walker2d-v4: it takes no constructor arguments in cinder (got `healthy_reward`)",
+        ),
+        (
+            "Pendulum-v1",
+            "g = 9.81",
+            "env.kwargs of Pendulum-v1: it takes no constructor arguments in cinder (got `g`)",
+        ),
+    ] {
+        let e =
+            Config::from_toml_str(&config(id, kwargs), "test.toml", &[]).unwrap_err().to_string();
+        assert!(e.contains(want), "{id} {kwargs}: {e}");
+        assert!(!e.contains('\n'), "one line: {e}");
+    }
+    let ok = config("Hopper-v5", "healthy_z_range = [0.5, inf]\nterminate_when_unhealthy = false");
+    let parsed = Config::from_toml_str(&ok, "test.toml", &[]).unwrap();
+    let copies = parsed.env.make_copies(1).unwrap();
+    assert_eq!(copies[0].spec().obs_dim, 11);
+    // The resolved config (a run's config.toml) keeps the arguments, inf included.
+    let again = Config::from_toml_str(&parsed.to_toml(), "config.toml", &[]).unwrap();
+    assert_eq!(again.env.kwargs, parsed.env.kwargs);
+}
+
+/// A run's checkpoint rebuilds its env with the run's arguments: Walker2d-v5 observing its x
+/// (18 values, not 17) trains, and its policy loads and acts on that env.
+#[cfg(feature = "mujoco")]
+#[test]
+fn a_checkpoint_rebuilds_the_env_with_its_kwargs() {
+    let text = "[env]\nid = \"Walker2d-v5\"\nn_envs = 1\n[env.kwargs]\n\
+                exclude_current_positions_from_observation = false\n\
+                [agent]\nalgo = \"ppo\"\nn_steps = 64\nminibatch_size = 32\n\
+                [train]\ntotal_steps = 64\n[eval]\nevery = 0\nepisodes = 1\n";
+    let config = Config::from_toml_str(text, "test.toml", &[]).unwrap();
+    let dir = std::env::temp_dir().join(format!("cinder-kwargs-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    cinder::train::train(&config, &cinder::train::TrainOptions::new(&dir), &mut []).unwrap();
+    let policy = cinder::policy::Policy::load(&dir.join("last")).unwrap();
+    assert_eq!(policy.spec().obs_dim, 18);
+    let mut env = config.env.make_copies(1).unwrap().remove(0);
+    let obs = env.reset(Some(1));
+    assert_eq!(obs.len(), 18);
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
