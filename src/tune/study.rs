@@ -354,8 +354,10 @@ pub fn write_best(
         overrides.join(" ")
     );
     let path = dir.join(BEST_FILE);
-    // Written aside and renamed: two workers may write it at once.
-    let tmp = dir.join(format!("{BEST_FILE}.{:?}.tmp", std::thread::current().id()));
+    // Written aside and renamed: two workers may write it at once, in one process or in
+    // several (whose thread ids repeat, so the name has the process id too).
+    let worker = format!("{}.{:?}", std::process::id(), std::thread::current().id());
+    let tmp = dir.join(format!("{BEST_FILE}.{worker}.tmp"));
     let io = |e: std::io::Error| TuneError(format!("{}: {e}", path.display()));
     std::fs::write(&tmp, header + &config.to_toml()).map_err(io)?;
     std::fs::rename(&tmp, &path).map_err(io)
