@@ -60,7 +60,7 @@ impl MujocoTask for HumanoidStandupV5Task {
     const OBS_DIM: usize = 348;
     const CAMERA: CameraConfig = HumanoidStandupTask::CAMERA;
 
-    /// The info's values, in [`INFO`]'s order.
+    /// The info's values, in Gymnasium's order (`INFO` names them).
     type Info = [f64; 10];
 
     fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {

@@ -75,7 +75,7 @@ impl MujocoTask for HumanoidV5Task {
     const OBS_DIM: usize = 348;
     const CAMERA: CameraConfig = HumanoidTask::CAMERA;
 
-    /// The info's values, in [`INFO`]'s order.
+    /// The info's values, in Gymnasium's order (`INFO` names them).
     type Info = [f64; 13];
 
     fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
