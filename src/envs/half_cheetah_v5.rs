@@ -10,11 +10,10 @@ use rand_chacha::ChaCha8Rng;
 use super::half_cheetah::HalfCheetahTask;
 use super::mujoco::{
     CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, XProgress,
-    obs_state_from, step_along_x, sum_of_squares, x_progress_info,
+    obs_state_from, x_progress_info,
 };
 
 const FORWARD_REWARD_WEIGHT: f64 = 1.0;
-const CTRL_COST_WEIGHT: f64 = 0.1;
 
 /// The HalfCheetah-v5 task: a planar two-legged cat rewarded for forward speed.
 ///
@@ -50,11 +49,8 @@ impl MujocoTask for HalfCheetahV5Task {
     }
 
     fn step(&self, sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
-        let progress = step_along_x(sim, action);
-        let ctrl_cost = CTRL_COST_WEIGHT * sum_of_squares(action);
-        let forward_reward = FORWARD_REWARD_WEIGHT * progress.1;
-        let reward = forward_reward - ctrl_cost;
-        Transition { reward, terminated: false, info: (progress, ctrl_cost) }
+        // v4's step; only the info's names differ.
+        HalfCheetahTask.step(sim, action)
     }
 
     fn info(&self, (progress, ctrl_cost): &Self::Info) -> Vec<(&'static str, f64)> {

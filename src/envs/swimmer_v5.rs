@@ -10,12 +10,11 @@ use rand_chacha::ChaCha8Rng;
 
 use super::mujoco::{
     CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, XyProgress,
-    obs_state_from, step_in_plane, sum_of_squares, uniform_reset, xy_progress_info,
+    obs_state_from, uniform_reset, xy_progress_info,
 };
 use super::swimmer::SwimmerTask;
 
 const FORWARD_REWARD_WEIGHT: f64 = 1.0;
-const CTRL_COST_WEIGHT: f64 = 1e-4;
 /// Reset noise: U(-scale, scale) on every qpos and qvel entry.
 const RESET_NOISE_SCALE: f64 = 0.1;
 
@@ -31,11 +30,6 @@ pub type SwimmerV5 = MujocoEnv<SwimmerV5Task>;
 
 /// The Swimmer-v5 model (`swimmer.xml`), shared by all copies.
 pub type SwimmerV5Model = MujocoModel<SwimmerV5Task>;
-
-/// The tracked point: the front tip's slider positions, `qpos[0..2]`.
-fn front_tip(sim: &MujocoSim) -> [f64; 2] {
-    [sim.qpos()[0], sim.qpos()[1]]
-}
 
 impl MujocoTask for SwimmerV5Task {
     const ID: &'static str = "Swimmer-v5";
@@ -58,11 +52,8 @@ impl MujocoTask for SwimmerV5Task {
     }
 
     fn step(&self, sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
-        let progress = step_in_plane(sim, action, front_tip);
-        let forward_reward = FORWARD_REWARD_WEIGHT * progress.velocity[0];
-        let ctrl_cost = CTRL_COST_WEIGHT * sum_of_squares(action);
-        let reward = forward_reward - ctrl_cost;
-        Transition { reward, terminated: false, info: (progress, ctrl_cost) }
+        // v4's step; only the info differs.
+        SwimmerTask.step(sim, action)
     }
 
     fn info(&self, (progress, ctrl_cost): &Self::Info) -> Vec<(&'static str, f64)> {
