@@ -39,8 +39,8 @@ pub type Hopper = MujocoEnv<HopperTask>;
 /// The Hopper-v4 model (`hopper.xml`), shared by all copies.
 pub type HopperModel = MujocoModel<HopperTask>;
 
-/// Hopper's health test, v4 and v5 (strict bounds everywhere).
-pub(super) fn is_healthy(qpos: &[f64], qvel: &[f64]) -> bool {
+/// Hopper-v4's health test (strict bounds everywhere).
+fn is_healthy(qpos: &[f64], qvel: &[f64]) -> bool {
     let inside = |(low, high): (f64, f64), v: f64| low < v && v < high;
     let (z, angle) = (qpos[1], qpos[2]);
     qpos[2..].iter().chain(qvel).all(|&v| inside(HEALTHY_STATE, v))
