@@ -3,8 +3,9 @@
 # postgresql if it is missing, makes a cluster in a fresh folder (owned by the postgres user, as
 # the server refuses to run as root), starts it on 127.0.0.1 at a free port, creates a database,
 # then runs a tiny PPO Pendulum study of 6 trials with two worker processes (the command and one
-# `cinder tune --worker DIR`), kills the second with SIGKILL after two trials are complete, and
-# checks in the database itself (psql) and through `--status` that every trial finished, that
+# `cinder tune --worker DIR`), kills the second with SIGKILL once two trials are complete and it
+# has claimed one, and checks in the database itself (psql) and through `--status` that every
+# trial finished, that
 # both processes ran trials, and that the killed worker's trial in flight (if any) was marked
 # interrupted and replaced. Stops the server and removes the folder through a trap, even on
 # failure (the folder is kept if a check failed). Prints `N passed, M failed` last.
@@ -83,21 +84,28 @@ done
 check "DIR/storage names the database" grep -qx "$url" study/storage
 ./cinder tune --worker study --jobs 1 >"$work/second.log" 2>&1 &
 second=$!
-until [ "$(psql_at "SELECT COUNT(*) FROM trials WHERE state = 'complete'")" -ge 2 ]; do
-    [ $((SECONDS - t0)) -lt 120 ] || die "no 2 complete trials after 120 s"
+until [ "$(psql_at "SELECT COUNT(*) FROM trials WHERE state = 'complete'")" -ge 2 ] \
+    && [ "$(psql_at "SELECT COUNT(*) FROM trials WHERE worker LIKE '%:$second:%'")" -ge 1 ]; do
+    [ $((SECONDS - t0)) -lt 120 ] || die "no 2 complete trials, one by the second worker, after 120 s"
     sleep 0.2
 done
 kill -KILL "$second"
 wait "$second" 2>/dev/null || true
-in_flight="$(psql_at "SELECT COUNT(*) FROM trials WHERE state = 'running' AND worker LIKE '%:$second:%'")"
-say "killed the second worker (pid $second) with $in_flight trial(s) in flight"
 wait "$first" || die "the first worker failed (see $work/first.log)"
+# The killed worker's trials in flight are counted once the study is over, not at the kill: a
+# claim it sent just before dying may still be in the server's socket buffer then, and the server
+# commits it after the kill.
+in_flight="$(psql_at "SELECT COUNT(*) FROM trials WHERE state <> 'complete' AND worker LIKE '%:$second:%'")"
+say "killed the second worker (pid $second) with $in_flight trial(s) in flight"
 
 check "6 trials complete in the database" \
     [ "$(psql_at "SELECT COUNT(*) FROM trials WHERE state = 'complete'")" = 6 ]
 check "nothing is left running" [ "$(psql_at "SELECT COUNT(*) FROM trials WHERE state = 'running'")" = 0 ]
 check "the killed worker's trial in flight is marked interrupted" \
-    [ "$(psql_at "SELECT COUNT(*) FROM trials WHERE interrupted AND error LIKE '%worker is gone%'")" = "$in_flight" ]
+    [ "$(psql_at "SELECT COUNT(*) FROM trials WHERE interrupted AND error LIKE '%worker is gone%'
+        AND worker LIKE '%:$second:%'")" = "$in_flight" ]
+check "no other trial is marked interrupted" \
+    [ "$(psql_at "SELECT COUNT(*) FROM trials WHERE interrupted")" = "$in_flight" ]
 check "both processes ran trials" \
     [ "$(psql_at "SELECT COUNT(DISTINCT split_part(worker, ':', 2)) FROM trials")" = 2 ]
 check "every complete trial has its parameters and evaluations" \
