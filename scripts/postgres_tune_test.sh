@@ -5,9 +5,8 @@
 # then runs a tiny PPO Pendulum study of 6 trials with two worker processes (the command and one
 # `cinder tune --worker DIR`), kills the second with SIGKILL once two trials are complete and it
 # has claimed one, and checks in the database itself (psql) and through `--status` that every
-# trial finished, that
-# both processes ran trials, and that the killed worker's trial in flight (if any) was marked
-# interrupted and replaced. Stops the server and removes the folder through a trap, even on
+# trial finished, that both processes ran trials, and that the killed worker's trial in flight
+# (if any) was marked interrupted and replaced. Stops the server and removes the folder through a trap, even on
 # failure (the folder is kept if a check failed). Prints `N passed, M failed` last.
 # The binary is CINDER (default: $CARGO_TARGET_DIR or ./target, release/cinder).
 # Run as root, after `cargo build --release`: scripts/postgres_tune_test.sh
