@@ -561,7 +561,47 @@ def v5(s):
     for v4 in ("HalfCheetah-v4", "Swimmer-v4", "InvertedPendulum-v4",
                "InvertedDoublePendulum-v4", "Reacher-v4", "Ant-v4", "Humanoid-v4",
                "HumanoidStandup-v4"):
-        s[v4.replace("-v4", "-v5")] = s[v4]
+        s[v4.replace("-v4", "-v5")] = dict(s[v4], episodes=list(s[v4]["episodes"]))
+    # Non-default constructor arguments for the other nine, every argument but the model and
+    # the camera off its default. The humanoids split the `include_*` flags between them, so
+    # that each flag is off in one trace and the observation still has body dynamics.
+    kwargs_eps = {
+        "HalfCheetah-v5": (75, 1.0, dict(
+            frame_skip=4, forward_reward_weight=2.0, ctrl_cost_weight=0.05,
+            reset_noise_scale=0.2, exclude_current_positions_from_observation=False)),
+        "Swimmer-v5": (77, 1.0, dict(
+            frame_skip=5, forward_reward_weight=1.5, ctrl_cost_weight=1e-3,
+            reset_noise_scale=0.05, exclude_current_positions_from_observation=False)),
+        "InvertedPendulum-v5": (79, 3.0, dict(frame_skip=3, reset_noise_scale=0.05)),
+        "InvertedDoublePendulum-v5": (81, 1.0, dict(
+            frame_skip=4, healthy_reward=5.0, reset_noise_scale=0.05)),
+        "Reacher-v5": (83, 1.0, dict(
+            frame_skip=3, reward_dist_weight=2.0, reward_control_weight=0.5)),
+        "Pusher-v5": (85, 2.0, dict(
+            frame_skip=4, reward_near_weight=1.0, reward_dist_weight=0.5,
+            reward_control_weight=0.2)),
+        "Ant-v5": (87, 1.0, dict(
+            frame_skip=4, forward_reward_weight=2.0, ctrl_cost_weight=0.1,
+            contact_cost_weight=1e-3, healthy_reward=0.5, main_body="front_left_leg",
+            terminate_when_unhealthy=False, healthy_z_range=(0.3, 0.9),
+            contact_force_range=(-0.5, 0.5), reset_noise_scale=0.05,
+            exclude_current_positions_from_observation=False,
+            include_cfrc_ext_in_observation=False)),
+        "Humanoid-v5": (89, 0.4, dict(
+            frame_skip=4, forward_reward_weight=1.0, ctrl_cost_weight=0.05,
+            contact_cost_weight=1e-6, contact_cost_range=(1e-3, 5.0), healthy_reward=2.0,
+            terminate_when_unhealthy=False, healthy_z_range=(0.8, 2.1),
+            reset_noise_scale=0.05, exclude_current_positions_from_observation=False,
+            include_cinert_in_observation=False, include_qfrc_actuator_in_observation=False)),
+        "HumanoidStandup-v5": (91, 0.4, dict(
+            frame_skip=4, uph_cost_weight=2.0, ctrl_cost_weight=0.05, impact_cost_weight=1e-6,
+            impact_cost_range=(1e-3, 2.0), reset_noise_scale=0.05,
+            exclude_current_positions_from_observation=False,
+            include_cvel_in_observation=False, include_cfrc_ext_in_observation=False)),
+    }
+    for env_id, (seed, bound, kwargs) in kwargs_eps.items():
+        s[env_id]["episodes"].append(
+            uniform_ep("kwargs_random_uniform", seed, bound, 1.0, cap=300, kwargs=kwargs))
 
 
 # ---------------------------------------------------------------------------------------------

@@ -12,7 +12,7 @@ use super::mujoco::{
 const CTRL_COST_WEIGHT: f64 = 0.5;
 const HEALTHY_REWARD: f64 = 1.0;
 /// Healthy iff the state is finite and `HEALTHY_Z.0 <= z <= HEALTHY_Z.1` (closed bounds).
-const HEALTHY_Z: (f64, f64) = (0.2, 1.0);
+pub(super) const HEALTHY_Z: (f64, f64) = (0.2, 1.0);
 /// Reset noise: U(-scale, scale) on every qpos entry (the root quaternion's too, which is not
 /// normalised again), N(0, scale²) on every qvel entry.
 const RESET_NOISE_SCALE: f64 = 0.1;
@@ -38,15 +38,16 @@ pub type Ant = MujocoEnv<AntTask>;
 pub type AntModel = MujocoModel<AntTask>;
 
 /// The torso frame's position in the plane.
-pub(super) fn torso_xy(sim: &MujocoSim) -> [f64; 2] {
+fn torso_xy(sim: &MujocoSim) -> [f64; 2] {
     let [x, y, _] = sim.body_xpos(TORSO);
     [x, y]
 }
 
-/// Ant-v4's health test: a finite state with the torso's height in the closed range.
-pub(super) fn is_healthy(qpos: &[f64], qvel: &[f64]) -> bool {
+/// Ant's health test: a finite state with the torso's height in the closed range `healthy_z`
+/// (Ant-v4's is [`HEALTHY_Z`]).
+pub(super) fn is_healthy(qpos: &[f64], qvel: &[f64], healthy_z: (f64, f64)) -> bool {
     let z = qpos[2];
-    qpos.iter().chain(qvel).all(|v| v.is_finite()) && HEALTHY_Z.0 <= z && z <= HEALTHY_Z.1
+    qpos.iter().chain(qvel).all(|v| v.is_finite()) && healthy_z.0 <= z && z <= healthy_z.1
 }
 
 impl MujocoTask for AntTask {
@@ -79,7 +80,7 @@ impl MujocoTask for AntTask {
         let ctrl_cost = CTRL_COST_WEIGHT * sum_of_squares(action);
         // Gymnasium's `float(is_healthy or terminate_when_unhealthy)`: paid on every step.
         let reward = (forward_reward + HEALTHY_REWARD) - ctrl_cost;
-        let terminated = !is_healthy(sim.qpos(), sim.qvel());
+        let terminated = !is_healthy(sim.qpos(), sim.qvel(), HEALTHY_Z);
         Transition { reward, terminated, info: (progress, ctrl_cost) }
     }
 
@@ -107,7 +108,7 @@ mod tests {
         let with = |i: usize, v: f64| {
             let mut state = [&qpos[..], &qvel[..]].concat();
             state[i] = v;
-            is_healthy(&state[..15], &state[15..])
+            is_healthy(&state[..15], &state[15..], HEALTHY_Z)
         };
         assert!(with(2, 0.75));
         assert!(with(2, 0.2) && with(2, 1.0), "z = 0.2 and z = 1.0 are healthy");

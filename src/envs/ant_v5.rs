@@ -1,5 +1,5 @@
 //! Ant-v5, as Gymnasium 1.1.1 defines it (`gymnasium/envs/mujoco/ant_v5.py`), on the
-//! [MuJoCo core](super::mujoco), at its default constructor arguments.
+//! [MuJoCo core](super::mujoco), with its constructor arguments.
 //!
 //! What changed from [Ant-v4](super::Ant) (the version history in `ant_v5.py`): the
 //! observation includes the contact forces (`clip(cfrc_ext, ±1)` of every body but the world),
@@ -7,42 +7,131 @@
 //! reward is not paid on the terminating step; the info's `x_position` and `y_position` are the
 //! root's `qpos[0..2]` (v4: the torso's `xpos`) and its reward terms are renamed.
 
+use mujoco_rs::prelude::{MjModel, MjtObjBase};
 use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
 
-use super::ant::{AntTask, is_healthy, torso_xy};
+use super::EnvKwargs;
+use super::ant::{AntTask, HEALTHY_Z, is_healthy};
 use super::mujoco::{
-    CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, named, obs_state_from,
-    root_xy_info, step_in_plane, sum_of_squares,
+    CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, check_body_count,
+    check_common_args, check_range, check_weights, mujoco_env_args, named, normal_noise,
+    parse_kwargs, root_xy_info, step_in_plane, sum_of_squares, uniform_noise,
 };
 
-const FORWARD_REWARD_WEIGHT: f64 = 1.0;
-const CTRL_COST_WEIGHT: f64 = 0.5;
-const CONTACT_COST_WEIGHT: f64 = 5e-4;
-const HEALTHY_REWARD: f64 = 1.0;
-/// `contact_force_range`: the contact forces are clipped to it, in the observation and cost.
-const CONTACT_FORCE_RANGE: (f64, f64) = (-1.0, 1.0);
+/// Bodies of Ant's model, the world included: the observed contact forces are theirs.
+const NBODY: usize = 14;
 
-/// The Ant-v5 task: a four-legged robot rewarded for speed along x.
+/// The info's names, in Gymnasium's order.
+const INFO: [&str; 9] = [
+    "x_position",
+    "y_position",
+    "distance_from_origin",
+    "x_velocity",
+    "y_velocity",
+    "reward_forward",
+    "reward_ctrl",
+    "reward_contact",
+    "reward_survive",
+];
+
+/// A body of the model, as Gymnasium's `data.body(...)` takes it: its index or its name.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum BodyRef {
+    /// The body's index in the model (0 is the world).
+    Index(usize),
+    /// The body's name in the model.
+    Name(String),
+}
+
+/// The Ant-v5 task, a four-legged robot rewarded for speed along x, with its constructor
+/// arguments (Gymnasium's names and defaults).
 ///
-/// Observation (105): `qpos[2..15]` ++ `qvel` ++ `clip(cfrc_ext, ±1)` of bodies 1-13. Action
-/// (8): hip and ankle torques. Reward: forward speed of the torso plus 1 while healthy, minus
-/// the control and contact costs; terminates when the state is not finite or the torso's z
-/// leaves [0.2, 1.0]; truncated at the 1000th step. Info: `x_position`, `y_position`,
-/// `distance_from_origin`, `x_velocity`, `y_velocity`, `reward_forward`, `reward_ctrl`,
-/// `reward_contact`, `reward_survive`.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct AntV5Task;
+/// Observation (105): `qpos[2..15]` ++ `qvel` ++ `clip(cfrc_ext, contact_force_range)` of
+/// bodies 1-13 (`qpos[0..2]` too when `exclude_current_positions_from_observation` is false;
+/// no contact forces when `include_cfrc_ext_in_observation` is false). Action (8): hip and
+/// ankle torques. Reward: forward speed of `main_body` plus the healthy reward while healthy,
+/// minus the control and contact costs; unhealthy when the state is not finite or the torso's
+/// z leaves `healthy_z_range` (closed), which terminates if `terminate_when_unhealthy`;
+/// truncated at the 1000th step. Info: `x_position`, `y_position`, `distance_from_origin`,
+/// `x_velocity`, `y_velocity`, `reward_forward`, `reward_ctrl`, `reward_contact`,
+/// `reward_survive`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AntV5Task {
+    /// The model: a name in `.mujoco/` or a path of your own (`/`, `./` or `~/`).
+    pub xml_file: String,
+    /// `mj_step` calls per env step.
+    pub frame_skip: usize,
+    /// The free camera's fields for rendered frames.
+    pub default_camera_config: CameraConfig,
+    /// Weight of the forward speed.
+    pub forward_reward_weight: f64,
+    /// Weight of the squared action.
+    pub ctrl_cost_weight: f64,
+    /// Weight of the squared clipped contact forces.
+    pub contact_cost_weight: f64,
+    /// Reward of a healthy step.
+    pub healthy_reward: f64,
+    /// The body whose planar speed is rewarded.
+    pub main_body: BodyRef,
+    /// End the episode on the first unhealthy step.
+    pub terminate_when_unhealthy: bool,
+    /// Healthy torso heights (closed).
+    pub healthy_z_range: (f64, f64),
+    /// The contact forces are clipped to this, in the observation and the cost.
+    pub contact_force_range: (f64, f64),
+    /// Reset noise: U(-scale, scale) on every qpos entry, N(0, scale²) on every qvel entry.
+    pub reset_noise_scale: f64,
+    /// Leave `qpos[0..2]` (x, y) out of the observation.
+    pub exclude_current_positions_from_observation: bool,
+    /// Observe the clipped contact forces.
+    pub include_cfrc_ext_in_observation: bool,
+}
+
+impl Default for AntV5Task {
+    fn default() -> Self {
+        AntV5Task {
+            xml_file: Self::MODEL_FILE.into(),
+            frame_skip: Self::FRAME_SKIP,
+            default_camera_config: Self::CAMERA,
+            forward_reward_weight: 1.0,
+            ctrl_cost_weight: 0.5,
+            contact_cost_weight: 5e-4,
+            healthy_reward: 1.0,
+            main_body: BodyRef::Index(1),
+            terminate_when_unhealthy: true,
+            healthy_z_range: HEALTHY_Z,
+            contact_force_range: (-1.0, 1.0),
+            reset_noise_scale: 0.1,
+            exclude_current_positions_from_observation: true,
+            include_cfrc_ext_in_observation: true,
+        }
+    }
+}
 
 /// Ant-v5 as an [`Env`](super::Env).
 pub type AntV5 = MujocoEnv<AntV5Task>;
 
-/// The Ant-v5 model (`ant.xml`), shared by all copies.
+/// The Ant-v5 model (`ant.xml`, or `xml_file`), shared by all copies.
 pub type AntV5Model = MujocoModel<AntV5Task>;
 
-/// Gymnasium's `contact_forces`: `clip(cfrc_ext, range)`, flattened, world body included.
-fn contact_forces(sim: &MujocoSim) -> Vec<f64> {
-    let (low, high) = CONTACT_FORCE_RANGE;
-    sim.cfrc_ext().iter().map(|f| f.clamp(low, high)).collect()
+impl AntV5Task {
+    /// Gymnasium's `contact_forces`: `clip(cfrc_ext, contact_force_range)`, flattened, world
+    /// body included.
+    fn contact_forces(&self, sim: &MujocoSim) -> Vec<f64> {
+        let (low, high) = self.contact_force_range;
+        sim.cfrc_ext().iter().map(|f| f.clamp(low, high)).collect()
+    }
+
+    /// The index of `main_body` in `model`, if it has it.
+    fn main_body_index(&self, model: &MjModel) -> Option<usize> {
+        match &self.main_body {
+            &BodyRef::Index(i) => (i < model.ffi().nbody as usize).then_some(i),
+            BodyRef::Name(name) => model.name_to_id(MjtObjBase::mjOBJ_BODY, name),
+        }
+    }
 }
 
 impl MujocoTask for AntV5Task {
@@ -53,30 +142,72 @@ impl MujocoTask for AntV5Task {
     const MAX_EPISODE_STEPS: usize = 1000;
     const OBS_DIM: usize = 105;
     const CAMERA: CameraConfig = AntTask::CAMERA;
-    const BODIES: &'static [(&'static str, usize)] = AntTask::BODIES;
 
-    /// The info's values in order.
+    /// The info's values in order (`INFO` names them).
     type Info = [f64; 9];
 
+    fn from_kwargs(kwargs: &EnvKwargs) -> Result<Self, String> {
+        let task: Self = parse_kwargs(kwargs)?;
+        check_common_args(task.frame_skip, task.reset_noise_scale)?;
+        check_weights(&[
+            ("forward_reward_weight", task.forward_reward_weight),
+            ("ctrl_cost_weight", task.ctrl_cost_weight),
+            ("contact_cost_weight", task.contact_cost_weight),
+            ("healthy_reward", task.healthy_reward),
+        ])?;
+        check_range("healthy_z_range", task.healthy_z_range)?;
+        check_range("contact_force_range", task.contact_force_range)?;
+        Ok(task)
+    }
+
+    mujoco_env_args!();
+
+    fn obs_dim(&self) -> usize {
+        let (nq, nv, _) = Self::SIZES;
+        nq - 2 * usize::from(self.exclude_current_positions_from_observation)
+            + nv
+            + 6 * (NBODY - 1) * usize::from(self.include_cfrc_ext_in_observation)
+    }
+
+    fn check_model(&self, model: &MjModel) -> Result<(), String> {
+        if self.main_body_index(model).is_none() {
+            let body = match &self.main_body {
+                BodyRef::Index(i) => i.to_string(),
+                BodyRef::Name(name) => format!("{name:?}"),
+            };
+            return Err(format!("`main_body` = {body}: the model has no such body"));
+        }
+        check_body_count(model, Self::ID, NBODY)
+    }
+
     fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
-        AntTask.initial_state(sim, rng)
+        let qpos = uniform_noise(rng, sim.init_qpos(), self.reset_noise_scale);
+        let qvel = normal_noise(rng, sim.init_qvel(), self.reset_noise_scale);
+        (qpos, qvel)
     }
 
     fn observe(&self, sim: &MujocoSim) -> Vec<f64> {
-        let mut obs = obs_state_from(sim, 2);
-        // The world body's row (the first 6) is always 0.
-        obs.extend_from_slice(&contact_forces(sim)[6..]);
+        let skip = 2 * usize::from(self.exclude_current_positions_from_observation);
+        let mut obs = [&sim.qpos()[skip..], sim.qvel()].concat();
+        if self.include_cfrc_ext_in_observation {
+            // The world body's row (the first 6) is always 0.
+            obs.extend_from_slice(&self.contact_forces(sim)[6..]);
+        }
         obs
     }
 
     fn step(&self, sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
-        let progress = step_in_plane(sim, action, torso_xy);
-        let healthy = is_healthy(sim.qpos(), sim.qvel());
+        let body = self.main_body_index(sim.model()).expect("checked when the model was loaded");
+        let progress = step_in_plane(sim, action, |sim| {
+            let [x, y, _] = sim.body_xpos(body);
+            [x, y]
+        });
         let [x_velocity, y_velocity] = progress.velocity;
-        let forward_reward = x_velocity * FORWARD_REWARD_WEIGHT;
-        let healthy_reward = if healthy { HEALTHY_REWARD } else { 0.0 };
-        let ctrl_cost = CTRL_COST_WEIGHT * sum_of_squares(action);
-        let contact_cost = CONTACT_COST_WEIGHT * sum_of_squares(&contact_forces(sim));
+        let healthy = is_healthy(sim.qpos(), sim.qvel(), self.healthy_z_range);
+        let forward_reward = x_velocity * self.forward_reward_weight;
+        let healthy_reward = if healthy { self.healthy_reward } else { 0.0 };
+        let ctrl_cost = self.ctrl_cost_weight * sum_of_squares(action);
+        let contact_cost = self.contact_cost_weight * sum_of_squares(&self.contact_forces(sim));
         let reward = (forward_reward + healthy_reward) - (ctrl_cost + contact_cost);
         let [x, y, distance] = root_xy_info(sim);
         let info = [
@@ -90,21 +221,10 @@ impl MujocoTask for AntV5Task {
             -contact_cost,
             healthy_reward,
         ];
-        Transition { reward, terminated: !healthy, info }
+        Transition { reward, terminated: !healthy && self.terminate_when_unhealthy, info }
     }
 
     fn info(&self, info: &Self::Info) -> Vec<(&'static str, f64)> {
-        const NAMES: [&str; 9] = [
-            "x_position",
-            "y_position",
-            "distance_from_origin",
-            "x_velocity",
-            "y_velocity",
-            "reward_forward",
-            "reward_ctrl",
-            "reward_contact",
-            "reward_survive",
-        ];
-        named(&NAMES, info)
+        named(&INFO, info)
     }
 }

@@ -1,6 +1,6 @@
 //! InvertedDoublePendulum-v5, as Gymnasium 1.1.1 defines it
 //! (`gymnasium/envs/mujoco/inverted_double_pendulum_v5.py`), on the
-//! [MuJoCo core](super::mujoco), at its default constructor arguments.
+//! [MuJoCo core](super::mujoco), with its constructor arguments.
 //!
 //! What changed from [InvertedDoublePendulum-v4](super::InvertedDoublePendulum) (the version
 //! history in `inverted_double_pendulum_v5.py`): the observation keeps only the first entry of
@@ -9,12 +9,14 @@
 //! is empty.
 
 use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
 
+use super::EnvKwargs;
 use super::inverted_double_pendulum::{InvertedDoublePendulumTask, Penalties, observe, penalties};
-use super::mujoco::{CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition};
-
-/// `healthy_reward`: paid while the tip is above y = 1.
-const HEALTHY_REWARD: f64 = 10.0;
+use super::mujoco::{
+    CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, check_common_args,
+    check_weights, mujoco_env_args, normal_noise, parse_kwargs, uniform_noise,
+};
 
 /// The InvertedDoublePendulum-v5 task: keep a two-link pole upright on a cart.
 ///
@@ -22,14 +24,40 @@ const HEALTHY_REWARD: f64 = 10.0;
 /// `clip(qfrc_constraint[0], ±10)`. Action (1): the force on the cart. Reward: 10 while up,
 /// minus the tip's distance and the hinges' velocity penalties; terminates when the tip is at
 /// or below y = 1, truncated at the 1000th step. Info: `reward_survive`, `distance_penalty`,
-/// `velocity_penalty`.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct InvertedDoublePendulumV5Task;
+/// `velocity_penalty`. Its fields are its constructor arguments (Gymnasium's names and
+/// defaults).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct InvertedDoublePendulumV5Task {
+    /// The model: a name in `.mujoco/` or a path of your own (`/`, `./` or `~/`).
+    pub xml_file: String,
+    /// `mj_step` calls per env step.
+    pub frame_skip: usize,
+    /// The free camera's fields for rendered frames.
+    pub default_camera_config: CameraConfig,
+    /// Paid on every step the tip stays above y = 1.
+    pub healthy_reward: f64,
+    /// Reset noise: U(-scale, scale) on every qpos entry, N(0, scale²) on every qvel entry.
+    pub reset_noise_scale: f64,
+}
+
+impl Default for InvertedDoublePendulumV5Task {
+    fn default() -> Self {
+        InvertedDoublePendulumV5Task {
+            xml_file: Self::MODEL_FILE.into(),
+            frame_skip: Self::FRAME_SKIP,
+            default_camera_config: Self::CAMERA,
+            healthy_reward: 10.0,
+            reset_noise_scale: 0.1,
+        }
+    }
+}
 
 /// InvertedDoublePendulum-v5 as an [`Env`](super::Env).
 pub type InvertedDoublePendulumV5 = MujocoEnv<InvertedDoublePendulumV5Task>;
 
-/// The InvertedDoublePendulum-v5 model (`inverted_double_pendulum.xml`), shared by all copies.
+/// The InvertedDoublePendulum-v5 model (`inverted_double_pendulum.xml`, or `xml_file`), shared
+/// by all copies.
 pub type InvertedDoublePendulumV5Model = MujocoModel<InvertedDoublePendulumV5Task>;
 
 impl MujocoTask for InvertedDoublePendulumV5Task {
@@ -45,8 +73,19 @@ impl MujocoTask for InvertedDoublePendulumV5Task {
     /// `(reward_survive, distance_penalty, velocity_penalty)`.
     type Info = [f64; 3];
 
+    fn from_kwargs(kwargs: &EnvKwargs) -> Result<Self, String> {
+        let task: Self = parse_kwargs(kwargs)?;
+        check_common_args(task.frame_skip, task.reset_noise_scale)?;
+        check_weights(&[("healthy_reward", task.healthy_reward)])?;
+        Ok(task)
+    }
+
+    mujoco_env_args!();
+
     fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
-        InvertedDoublePendulumTask.initial_state(sim, rng)
+        let qpos = uniform_noise(rng, sim.init_qpos(), self.reset_noise_scale);
+        let qvel = normal_noise(rng, sim.init_qvel(), self.reset_noise_scale);
+        (qpos, qvel)
     }
 
     fn observe(&self, sim: &MujocoSim) -> Vec<f64> {
@@ -56,7 +95,7 @@ impl MujocoTask for InvertedDoublePendulumV5Task {
     fn step(&self, sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
         sim.do_simulation(action);
         let Penalties { dist, vel, fallen } = penalties(sim);
-        let alive_bonus = if fallen { 0.0 } else { HEALTHY_REWARD };
+        let alive_bonus = if fallen { 0.0 } else { self.healthy_reward };
         let reward = alive_bonus - dist - vel;
         Transition { reward, terminated: fallen, info: [alive_bonus, -dist, -vel] }
     }

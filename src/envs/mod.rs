@@ -96,7 +96,7 @@ mod walker2d_v5;
 #[cfg(feature = "mujoco")]
 pub use ant::{Ant, AntModel, AntTask};
 #[cfg(feature = "mujoco")]
-pub use ant_v5::{AntV5, AntV5Model, AntV5Task};
+pub use ant_v5::{AntV5, AntV5Model, AntV5Task, BodyRef};
 pub use classic_control::{
     Acrobot, AcrobotPhysics, CartPole, CartPolePhysics, ClassicEnv, MountainCar,
     MountainCarContinuous, MountainCarContinuousPhysics, MountainCarPhysics, Physics,

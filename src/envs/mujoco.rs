@@ -90,6 +90,13 @@ pub trait MujocoTask: Clone + Default + fmt::Debug + Send + Sync + 'static {
         Self::CAMERA
     }
 
+    /// Checks what the task's arguments need of a model beyond [`Self::SIZES`] and
+    /// [`Self::BODIES`] (e.g. a body named by an argument), when the model is loaded; an
+    /// error is a bad argument ([`EnvError::BadKwargs`]).
+    fn check_model(&self, _model: &MjModel) -> Result<(), String> {
+        Ok(())
+    }
+
     /// The initial `(qpos, qvel)` of an episode (Gymnasium's `reset_model`), drawn from `rng`
     /// around [`MujocoSim::init_qpos`] and [`MujocoSim::init_qvel`].
     fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>);
@@ -152,6 +159,36 @@ pub fn check_common_args(frame_skip: usize, reset_noise_scale: f64) -> Result<()
 pub fn check_weights(weights: &[(&str, f64)]) -> Result<(), String> {
     weights.iter().try_for_each(|&(name, w)| check_arg(w.is_finite(), name, w, "finite"))
 }
+
+/// `np.clip(value, low, high)` of a scalar (NaN stays NaN): the humanoids' cost ranges.
+pub fn clip_to(value: f64, (low, high): (f64, f64)) -> f64 {
+    if value < low {
+        low
+    } else if high < value {
+        high
+    } else {
+        value
+    }
+}
+
+/// The [`MujocoTask`] accessors of the arguments every v5 task takes from Gymnasium's
+/// `MujocoEnv` (`xml_file`, `frame_skip`, `default_camera_config`), as fields of that name.
+macro_rules! mujoco_env_args {
+    () => {
+        fn model_file(&self) -> &str {
+            &self.xml_file
+        }
+
+        fn frame_skip(&self) -> usize {
+            self.frame_skip
+        }
+
+        fn camera(&self) -> $crate::envs::mujoco::CameraConfig {
+            self.default_camera_config
+        }
+    };
+}
+pub(super) use mujoco_env_args;
 
 /// The fields of MuJoCo's free camera that an env's `DEFAULT_CAMERA_CONFIG` sets in Gymnasium
 /// (`mujoco_rendering.py`, `_set_cam_config`), after the viewer has aimed the camera at the
@@ -323,6 +360,9 @@ impl<T: MujocoTask> MujocoModel<T> {
                 )));
             }
         }
+        task.check_model(&model).map_err(|why| {
+            EnvError::BadKwargs(format!("env.kwargs of {}: {why} (in {})", T::ID, path.display()))
+        })?;
         Ok(MujocoModel { model: Arc::new(model), task })
     }
 
@@ -629,19 +669,66 @@ pub fn obs_state_and_body_dynamics(sim: &MujocoSim) -> Vec<f64> {
         .concat()
 }
 
-/// The v5 humanoids' observation: [`obs_state_and_body_dynamics`] without the world body's
-/// rows of `cinert`, `cvel` and `cfrc_ext` and without the free joint's 6 `qfrc_actuator`
-/// entries, all of which are always 0.
-pub fn obs_state_and_body_dynamics_v5(sim: &MujocoSim) -> Vec<f64> {
+/// Which parts the v5 humanoids observe (their `exclude_current_positions_from_observation`
+/// and `include_*_in_observation` arguments).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct BodyDynamicsParts {
+    /// Leave the root's x and y (`qpos[0..2]`) out.
+    pub exclude_xy: bool,
+    /// `cinert` of every body but the world.
+    pub cinert: bool,
+    /// `cvel` of every body but the world.
+    pub cvel: bool,
+    /// `qfrc_actuator` but the free joint's 6 entries.
+    pub qfrc_actuator: bool,
+    /// `cfrc_ext` of every body but the world.
+    pub cfrc_ext: bool,
+}
+
+impl BodyDynamicsParts {
+    /// Length of the observation of a model with `(nq, nv)` and `nbody` bodies (the world
+    /// included).
+    pub fn obs_dim(&self, (nq, nv): (usize, usize), nbody: usize) -> usize {
+        let bodies = nbody - 1;
+        nq - 2 * usize::from(self.exclude_xy)
+            + nv
+            + 10 * bodies * usize::from(self.cinert)
+            + 6 * bodies * usize::from(self.cvel)
+            + (nv - 6) * usize::from(self.qfrc_actuator)
+            + 6 * bodies * usize::from(self.cfrc_ext)
+    }
+}
+
+/// The v5 humanoids' observation: `qpos` (without x and y by default), `qvel`, then the parts
+/// `parts` includes of [`obs_state_and_body_dynamics`] without the world body's rows of
+/// `cinert`, `cvel` and `cfrc_ext` and without the free joint's 6 `qfrc_actuator` entries,
+/// all of which are always 0.
+pub fn obs_state_and_body_dynamics_v5(sim: &MujocoSim, parts: BodyDynamicsParts) -> Vec<f64> {
+    fn part(on: bool, values: &[f64], skip: usize) -> &[f64] {
+        if on { &values[skip..] } else { &[] }
+    }
     [
-        &sim.qpos()[2..],
+        &sim.qpos()[2 * usize::from(parts.exclude_xy)..],
         sim.qvel(),
-        &sim.cinert()[10..],
-        &sim.cvel()[6..],
-        &sim.qfrc_actuator()[6..],
-        &sim.cfrc_ext()[6..],
+        part(parts.cinert, sim.cinert(), 10),
+        part(parts.cvel, sim.cvel(), 6),
+        part(parts.qfrc_actuator, sim.qfrc_actuator(), 6),
+        part(parts.cfrc_ext, sim.cfrc_ext(), 6),
     ]
     .concat()
+}
+
+/// Checks that a model has the `nbody` bodies (the world included) an observation of per-body
+/// values is sized for.
+pub fn check_body_count(model: &MjModel, env_id: &str, nbody: usize) -> Result<(), String> {
+    let has = model.ffi().nbody as usize;
+    match has == nbody {
+        true => Ok(()),
+        false => Err(format!(
+            "{env_id} observes per-body values of {nbody} bodies (the world included), the model \
+             has {has}"
+        )),
+    }
 }
 
 /// `x_position`, `y_position` (the root's `qpos[0..2]`) and `distance_from_origin` (their norm):
@@ -666,7 +753,7 @@ pub struct XyProgress {
 pub fn step_in_plane(
     sim: &mut MujocoSim,
     action: &[f64],
-    position: fn(&MujocoSim) -> [f64; 2],
+    position: impl Fn(&MujocoSim) -> [f64; 2],
 ) -> XyProgress {
     let before = position(sim);
     sim.do_simulation(action);
@@ -696,6 +783,10 @@ pub fn clipped(values: &[f64], limit: f64) -> impl Iterator<Item = f64> + '_ {
 /// `base[i] + U(-scale, scale)` for every entry, drawn in order: Gymnasium's
 /// `base + np_random.uniform(low=-scale, high=scale, size=len)` (the reset noise of most tasks).
 pub fn uniform_noise(rng: &mut ChaCha8Rng, base: &[f64], scale: f64) -> Vec<f64> {
+    // U(-0, 0) is an empty range to rand; Gymnasium's `reset_noise_scale = 0` means no noise.
+    if scale == 0.0 {
+        return base.to_vec();
+    }
     base.iter().map(|b| b + rng.random_range(-scale..scale)).collect()
 }
 

@@ -1,20 +1,18 @@
 //! Pusher-v5, as Gymnasium 1.1.1 defines it (`gymnasium/envs/mujoco/pusher_v5.py`), on the
-//! [MuJoCo core](super::mujoco), at its default constructor arguments.
+//! [MuJoCo core](super::mujoco), with its constructor arguments.
 //!
 //! There is no Pusher-v4 in cinder: Gymnasium 1.1.1's own Pusher-v4 refuses MuJoCo 3 (its
 //! model needs MuJoCo below 3.0), and v5 comes with its own model, `pusher_v5.xml`.
 
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
 
+use super::EnvKwargs;
 use super::mujoco::{
-    CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, norm, sum_of_squares,
-    uniform_noise,
+    CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, check_arg,
+    check_weights, mujoco_env_args, norm, parse_kwargs, sum_of_squares, uniform_noise,
 };
-
-const REWARD_NEAR_WEIGHT: f64 = 0.5;
-const REWARD_DIST_WEIGHT: f64 = 1.0;
-const REWARD_CONTROL_WEIGHT: f64 = 0.1;
 /// The object starts uniform in `[-0.3, 0) × [-0.2, 0.2)`, redrawn until it is farther than
 /// this from the goal, which is always at the origin.
 const OBJECT_X: (f64, f64) = (-0.3, 0.0);
@@ -33,14 +31,42 @@ const GOAL: usize = 12;
 /// the arm's `qpos[0..7]` and `qvel[0..7]`, then the positions (`xpos`) of the arm's tip, the
 /// object and the goal. Action (7): joint torques within ±2. Reward, after the step:
 /// `-|object - goal| - 0.1 |action|² - 0.5 |object - tip|`. Never terminates; truncated at
-/// the 100th step. Info: `reward_dist`, `reward_ctrl`, `reward_near`.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct PusherV5Task;
+/// the 100th step. Info: `reward_dist`, `reward_ctrl`, `reward_near`. Its fields are its
+/// constructor arguments (Gymnasium's names and defaults).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PusherV5Task {
+    /// The model: a name in `.mujoco/` or a path of your own (`/`, `./` or `~/`).
+    pub xml_file: String,
+    /// `mj_step` calls per env step.
+    pub frame_skip: usize,
+    /// The free camera's fields for rendered frames.
+    pub default_camera_config: CameraConfig,
+    /// Weight of the arm tip's distance to the object.
+    pub reward_near_weight: f64,
+    /// Weight of the object's distance to the goal.
+    pub reward_dist_weight: f64,
+    /// Weight of the squared action.
+    pub reward_control_weight: f64,
+}
+
+impl Default for PusherV5Task {
+    fn default() -> Self {
+        PusherV5Task {
+            xml_file: Self::MODEL_FILE.into(),
+            frame_skip: Self::FRAME_SKIP,
+            default_camera_config: Self::CAMERA,
+            reward_near_weight: 0.5,
+            reward_dist_weight: 1.0,
+            reward_control_weight: 0.1,
+        }
+    }
+}
 
 /// Pusher-v5 as an [`Env`](super::Env).
 pub type PusherV5 = MujocoEnv<PusherV5Task>;
 
-/// The Pusher-v5 model (`pusher_v5.xml`), shared by all copies.
+/// The Pusher-v5 model (`pusher_v5.xml`, or `xml_file`), shared by all copies.
 pub type PusherV5Model = MujocoModel<PusherV5Task>;
 
 /// `xpos[a] - xpos[b]`, as the kinematics are.
@@ -64,6 +90,19 @@ impl MujocoTask for PusherV5Task {
 
     /// `(reward_dist, reward_ctrl, reward_near)`.
     type Info = [f64; 3];
+
+    fn from_kwargs(kwargs: &EnvKwargs) -> Result<Self, String> {
+        let task: Self = parse_kwargs(kwargs)?;
+        check_arg(task.frame_skip >= 1, "frame_skip", task.frame_skip, ">= 1")?;
+        check_weights(&[
+            ("reward_near_weight", task.reward_near_weight),
+            ("reward_dist_weight", task.reward_dist_weight),
+            ("reward_control_weight", task.reward_control_weight),
+        ])?;
+        Ok(task)
+    }
+
+    mujoco_env_args!();
 
     fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
         // The arm starts exactly at `init_qpos`; Gymnasium's reset writes the object and goal
@@ -96,9 +135,9 @@ impl MujocoTask for PusherV5Task {
 
     fn step(&self, sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
         sim.do_simulation(action);
-        let reward_near = -norm(&between(sim, OBJECT, TIPS_ARM)) * REWARD_NEAR_WEIGHT;
-        let reward_dist = -norm(&between(sim, OBJECT, GOAL)) * REWARD_DIST_WEIGHT;
-        let reward_ctrl = -sum_of_squares(action) * REWARD_CONTROL_WEIGHT;
+        let reward_near = -norm(&between(sim, OBJECT, TIPS_ARM)) * self.reward_near_weight;
+        let reward_dist = -norm(&between(sim, OBJECT, GOAL)) * self.reward_dist_weight;
+        let reward_ctrl = -sum_of_squares(action) * self.reward_control_weight;
         let reward = reward_dist + reward_ctrl + reward_near;
         Transition { reward, terminated: false, info: [reward_dist, reward_ctrl, reward_near] }
     }

@@ -1,34 +1,65 @@
 //! Swimmer-v5, as Gymnasium 1.1.1 defines it (`gymnasium/envs/mujoco/swimmer_v5.py`), on the
-//! [MuJoCo core](super::mujoco), at its default constructor arguments.
+//! [MuJoCo core](super::mujoco), with its constructor arguments.
 //!
-//! What changed from [Swimmer-v4](super::Swimmer) for these arguments: the info is
+//! What changed from [Swimmer-v4](super::Swimmer) at the default arguments: the info is
 //! `x_position`, `y_position`, `distance_from_origin`, `x_velocity`, `y_velocity`,
 //! `reward_forward`, `reward_ctrl` (v4 also had `reward_fwd` and `forward_reward`, first and
 //! last). Dynamics, reward and observation are v4's.
 
 use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
 
+use super::EnvKwargs;
 use super::mujoco::{
     CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, XyProgress,
-    obs_state_from, uniform_reset, xy_progress_info,
+    check_common_args, check_weights, mujoco_env_args, obs_state_from, parse_kwargs, step_in_plane,
+    sum_of_squares, uniform_reset, xy_progress_info,
 };
 use super::swimmer::SwimmerTask;
 
-const FORWARD_REWARD_WEIGHT: f64 = 1.0;
-/// Reset noise: U(-scale, scale) on every qpos and qvel entry.
-const RESET_NOISE_SCALE: f64 = 0.1;
-
-/// The Swimmer-v5 task: a three-link swimmer in a viscous fluid, rewarded for speed along x.
+/// The Swimmer-v5 task, a three-link swimmer in a viscous fluid rewarded for speed along x,
+/// with its constructor arguments (Gymnasium's names and defaults).
 ///
-/// Observation (8): `qpos[2..5]` ++ `qvel`. Action (2): joint torques. Never terminates;
-/// truncated at the 1000th step.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct SwimmerV5Task;
+/// Observation (8): `qpos[2..5]` ++ `qvel` (10 with `qpos[0..2]` when
+/// `exclude_current_positions_from_observation` is false). Action (2): joint torques. Never
+/// terminates; truncated at the 1000th step.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SwimmerV5Task {
+    /// The model: a name in `.mujoco/` or a path of your own (`/`, `./` or `~/`).
+    pub xml_file: String,
+    /// `mj_step` calls per env step.
+    pub frame_skip: usize,
+    /// The free camera's fields for rendered frames.
+    pub default_camera_config: CameraConfig,
+    /// Weight of the speed along x.
+    pub forward_reward_weight: f64,
+    /// Weight of the squared action.
+    pub ctrl_cost_weight: f64,
+    /// Reset noise: U(-scale, scale) on every qpos and qvel entry.
+    pub reset_noise_scale: f64,
+    /// Leave `qpos[0..2]` (x, y) out of the observation.
+    pub exclude_current_positions_from_observation: bool,
+}
+
+impl Default for SwimmerV5Task {
+    fn default() -> Self {
+        SwimmerV5Task {
+            xml_file: Self::MODEL_FILE.into(),
+            frame_skip: Self::FRAME_SKIP,
+            default_camera_config: Self::CAMERA,
+            forward_reward_weight: 1.0,
+            ctrl_cost_weight: 1e-4,
+            reset_noise_scale: 0.1,
+            exclude_current_positions_from_observation: true,
+        }
+    }
+}
 
 /// Swimmer-v5 as an [`Env`](super::Env).
 pub type SwimmerV5 = MujocoEnv<SwimmerV5Task>;
 
-/// The Swimmer-v5 model (`swimmer.xml`), shared by all copies.
+/// The Swimmer-v5 model (`swimmer.xml`, or `xml_file`), shared by all copies.
 pub type SwimmerV5Model = MujocoModel<SwimmerV5Task>;
 
 impl MujocoTask for SwimmerV5Task {
@@ -41,25 +72,45 @@ impl MujocoTask for SwimmerV5Task {
     /// `swimmer_v5.py` passes `{}`.
     const CAMERA: CameraConfig = CameraConfig::NONE;
 
+    /// The step's progress in the plane and its control cost.
     type Info = (XyProgress, f64);
 
+    fn from_kwargs(kwargs: &EnvKwargs) -> Result<Self, String> {
+        let task: Self = parse_kwargs(kwargs)?;
+        check_common_args(task.frame_skip, task.reset_noise_scale)?;
+        check_weights(&[
+            ("forward_reward_weight", task.forward_reward_weight),
+            ("ctrl_cost_weight", task.ctrl_cost_weight),
+        ])?;
+        Ok(task)
+    }
+
+    mujoco_env_args!();
+
+    fn obs_dim(&self) -> usize {
+        Self::OBS_DIM + 2 * usize::from(!self.exclude_current_positions_from_observation)
+    }
+
     fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
-        uniform_reset(sim, rng, RESET_NOISE_SCALE)
+        uniform_reset(sim, rng, self.reset_noise_scale)
     }
 
     fn observe(&self, sim: &MujocoSim) -> Vec<f64> {
-        obs_state_from(sim, 2)
+        obs_state_from(sim, 2 * usize::from(self.exclude_current_positions_from_observation))
     }
 
     fn step(&self, sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
-        // v4's step; only the info differs.
-        SwimmerTask.step(sim, action)
+        let progress = step_in_plane(sim, action, |sim| [sim.qpos()[0], sim.qpos()[1]]);
+        let forward_reward = self.forward_reward_weight * progress.velocity[0];
+        let ctrl_cost = self.ctrl_cost_weight * sum_of_squares(action);
+        let reward = forward_reward - ctrl_cost;
+        Transition { reward, terminated: false, info: (progress, ctrl_cost) }
     }
 
     fn info(&self, (progress, ctrl_cost): &Self::Info) -> Vec<(&'static str, f64)> {
         let mut info = xy_progress_info(progress).to_vec();
         info.extend([
-            ("reward_forward", FORWARD_REWARD_WEIGHT * progress.velocity[0]),
+            ("reward_forward", self.forward_reward_weight * progress.velocity[0]),
             ("reward_ctrl", -ctrl_cost),
         ]);
         info

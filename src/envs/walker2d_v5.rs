@@ -12,8 +12,8 @@ use serde::{Deserialize, Serialize};
 use super::EnvKwargs;
 use super::mujoco::{
     CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, WALKER_V5_INFO,
-    WalkerV5Info, WalkerWeights, check_common_args, check_range, check_weights, named, obs_walker,
-    parse_kwargs, uniform_reset, walker_v5_step,
+    WalkerV5Info, WalkerWeights, check_common_args, check_range, check_weights, mujoco_env_args,
+    named, obs_walker, parse_kwargs, uniform_reset, walker_v5_step,
 };
 use super::walker2d::Walker2dTask;
 
@@ -112,20 +112,10 @@ impl MujocoTask for Walker2dV5Task {
         Ok(task)
     }
 
-    fn model_file(&self) -> &str {
-        &self.xml_file
-    }
-
-    fn frame_skip(&self) -> usize {
-        self.frame_skip
-    }
+    mujoco_env_args!();
 
     fn obs_dim(&self) -> usize {
         Self::OBS_DIM + usize::from(!self.exclude_current_positions_from_observation)
-    }
-
-    fn camera(&self) -> CameraConfig {
-        self.default_camera_config
     }
 
     fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {

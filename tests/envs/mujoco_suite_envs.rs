@@ -261,7 +261,7 @@ suite_env!(
     }
 );
 
-// The v5 envs at their default constructor arguments.
+// The v5 envs (their traces include one with non-default constructor arguments each).
 
 suite_env!(
     walker2d_v5,
@@ -301,7 +301,7 @@ suite_env!(
     half_cheetah_v5,
     HalfCheetahV5Task,
     Facts {
-        traces: ("halfcheetah_v5", 3),
+        traces: ("halfcheetah_v5", 4),
         obs_dim: 17,
         action_bound: 1.0,
         max_episode_steps: 1000,
@@ -318,7 +318,7 @@ suite_env!(
     swimmer_v5,
     SwimmerV5Task,
     Facts {
-        traces: ("swimmer_v5", 3),
+        traces: ("swimmer_v5", 4),
         obs_dim: 8,
         action_bound: 1.0,
         max_episode_steps: 1000,
@@ -335,7 +335,7 @@ suite_env!(
     inverted_pendulum_v5,
     InvertedPendulumV5Task,
     Facts {
-        traces: ("invertedpendulum_v5", 5),
+        traces: ("invertedpendulum_v5", 6),
         obs_dim: 4,
         action_bound: 3.0,
         max_episode_steps: 1000,
@@ -352,7 +352,7 @@ suite_env!(
     inverted_double_pendulum_v5,
     InvertedDoublePendulumV5Task,
     Facts {
-        traces: ("inverteddoublependulum_v5", 5),
+        traces: ("inverteddoublependulum_v5", 6),
         obs_dim: 9,
         action_bound: 1.0,
         max_episode_steps: 1000,
@@ -369,7 +369,7 @@ suite_env!(
     reacher_v5,
     ReacherV5Task,
     Facts {
-        traces: ("reacher_v5", 4),
+        traces: ("reacher_v5", 5),
         obs_dim: 10,
         action_bound: 1.0,
         max_episode_steps: 50,
@@ -392,7 +392,7 @@ suite_env!(
     ant_v5,
     AntV5Task,
     Facts {
-        traces: ("ant_v5", 5),
+        traces: ("ant_v5", 6),
         obs_dim: 105,
         action_bound: 1.0,
         max_episode_steps: 1000,
@@ -409,7 +409,7 @@ suite_env!(
     humanoid_v5,
     HumanoidV5Task,
     Facts {
-        traces: ("humanoid_v5", 6),
+        traces: ("humanoid_v5", 7),
         obs_dim: 348,
         action_bound: 0.4,
         max_episode_steps: 1000,
@@ -426,7 +426,7 @@ suite_env!(
     humanoid_standup_v5,
     HumanoidStandupV5Task,
     Facts {
-        traces: ("humanoidstandup_v5", 3),
+        traces: ("humanoidstandup_v5", 4),
         obs_dim: 348,
         action_bound: 0.4,
         max_episode_steps: 1000,
@@ -446,7 +446,7 @@ mod pusher_v5 {
 
     fn facts() -> Facts {
         Facts {
-            traces: ("pusher_v5", 4),
+            traces: ("pusher_v5", 5),
             obs_dim: 23,
             action_bound: 2.0,
             max_episode_steps: 100,

@@ -159,6 +159,23 @@ fn env_kwargs_errors_name_the_env_and_the_argument() {
             "`xml_file` = \"./no/such.xml\": ./no/such.xml is not a file",
         ),
         (
+            "Reacher-v5",
+            "reset_noise_scale = 0.1",
+            "env.kwargs of Reacher-v5: unknown field `reset_noise_scale`, expected one of \
+             `xml_file`, `frame_skip`, `default_camera_config`, `reward_dist_weight`, \
+             `reward_control_weight`",
+        ),
+        (
+            "Ant-v5",
+            "main_body = \"nope\"",
+            "env.kwargs of Ant-v5: `main_body` = \"nope\": the model has no such body (in ",
+        ),
+        (
+            "Humanoid-v5",
+            "contact_cost_range = [1.0, 0.0]",
+            "`contact_cost_range` = (1.0, 0.0): must be (low, high) with low <= high",
+        ),
+        (
             "Walker2d-v4",
             "healthy_reward = 2.0",
             "env.kwargs of Walker2d-v4: it takes no constructor arguments in cinder (got `healthy_reward`)",
@@ -178,6 +195,13 @@ fn env_kwargs_errors_name_the_env_and_the_argument() {
     let parsed = Config::from_toml_str(&ok, "test.toml", &[]).unwrap();
     let copies = parsed.env.make_copies(1).unwrap();
     assert_eq!(copies[0].spec().obs_dim, 11);
+    let humanoid = config(
+        "Humanoid-v5",
+        "include_cinert_in_observation = false\ninclude_cvel_in_observation = false\n\
+         include_qfrc_actuator_in_observation = false\ninclude_cfrc_ext_in_observation = false",
+    );
+    let copies = Config::from_toml_str(&humanoid, "t.toml", &[]).unwrap().env.make_copies(1);
+    assert_eq!(copies.unwrap()[0].spec().obs_dim, 22 + 23, "qpos[2..] and qvel only");
     // The resolved config (a run's config.toml) keeps the arguments, inf included.
     let again = Config::from_toml_str(&parsed.to_toml(), "config.toml", &[]).unwrap();
     assert_eq!(again.env.kwargs, parsed.env.kwargs);
