@@ -627,11 +627,21 @@ def dumps(obj):
     return json.dumps(jsonable(obj), separators=(",", ":"), allow_nan=False)
 
 
+def reset_info_entry(env_id, set_state, reset_info):
+    """The header's `reset_info`: the info `reset` returned, for the v5 envs (Gymnasium's v4
+    classes return none), when the episode starts from the reset's state (not `set_state`)."""
+    if not env_id.endswith("-v5") or set_state:
+        return {}
+    return {"reset_info": reset_info}
+
+
 def record(env_id, spec, episode):
     # Constructor arguments other than the defaults (v5 envs), as `gymnasium.make` takes them.
     env = gym.make(env_id, **episode.get("kwargs", {}))
     u = env.unwrapped
-    obs, _ = env.reset(seed=episode["seed"])
+    obs, reset_info = env.reset(seed=episode["seed"])
+    # Copied now: Humanoid-v5's tendon arrays are views of MjData, which the steps overwrite.
+    reset_info = {k: v.copy() if isinstance(v, np.ndarray) else v for k, v in reset_info.items()}
     set_state = episode["set_state"] is not None
     if set_state:
         chosen = episode["set_state"]
@@ -693,6 +703,7 @@ def record(env_id, spec, episode):
         "pattern": episode["pattern"],
         "pattern_params": episode["params"],
         "kwargs": episode.get("kwargs", {}),
+        **reset_info_entry(env_id, set_state, reset_info),
         "init": init,
         "obs0": obs0,
         "n_steps": len(steps),
@@ -920,7 +931,9 @@ def classic_action(env, a):
 def record_classic(env_id, spec, episode):
     env = gym.make(env_id)
     u = env.unwrapped
-    obs, _ = env.reset(seed=episode["seed"])
+    obs, reset_info = env.reset(seed=episode["seed"])
+    # Copied now: Humanoid-v5's tendon arrays are views of MjData, which the steps overwrite.
+    reset_info = {k: v.copy() if isinstance(v, np.ndarray) else v for k, v in reset_info.items()}
     set_state = episode["set_state"] is not None
     if set_state:
         u.state = np.array(episode["set_state"], dtype=np.float64)

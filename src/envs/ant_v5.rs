@@ -16,7 +16,7 @@ use super::ant::{AntTask, HEALTHY_Z, is_healthy};
 use super::mujoco::{
     CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, check_body_count,
     check_common_args, check_range, check_weights, mujoco_env_args, named, normal_noise,
-    parse_kwargs, root_xy_info, step_in_plane, sum_of_squares, uniform_noise,
+    parse_kwargs, root_xy_info, root_xy_reset_info, step_in_plane, sum_of_squares, uniform_noise,
 };
 
 /// Bodies of Ant's model, the world included: the observed contact forces are theirs.
@@ -36,13 +36,42 @@ const INFO: [&str; 9] = [
 ];
 
 /// A body of the model, as Gymnasium's `data.body(...)` takes it: its index or its name.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 #[serde(untagged)]
 pub enum BodyRef {
     /// The body's index in the model (0 is the world).
     Index(usize),
     /// The body's name in the model.
     Name(String),
+}
+
+impl<'de> Deserialize<'de> for BodyRef {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct BodyRefVisitor;
+        impl serde::de::Visitor<'_> for BodyRefVisitor {
+            type Value = BodyRef;
+
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a body's index (an integer >= 0) or its name (a string)")
+            }
+
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<BodyRef, E> {
+                usize::try_from(v).map(BodyRef::Index).map_err(E::custom)
+            }
+
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<BodyRef, E> {
+                let index = usize::try_from(v);
+                index
+                    .map(BodyRef::Index)
+                    .map_err(|_| E::invalid_value(serde::de::Unexpected::Signed(v), &self))
+            }
+
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<BodyRef, E> {
+                Ok(BodyRef::Name(v.to_owned()))
+            }
+        }
+        d.deserialize_any(BodyRefVisitor)
+    }
 }
 
 /// The Ant-v5 task, a four-legged robot rewarded for speed along x, with its constructor
@@ -226,5 +255,9 @@ impl MujocoTask for AntV5Task {
 
     fn info(&self, info: &Self::Info) -> Vec<(&'static str, f64)> {
         named(&INFO, info)
+    }
+
+    fn reset_info(&self, sim: &MujocoSim) -> Vec<(&'static str, f64)> {
+        root_xy_reset_info(sim)
     }
 }

@@ -116,4 +116,8 @@ impl MujocoTask for HalfCheetahV5Task {
         ]);
         info
     }
+
+    fn reset_info(&self, sim: &MujocoSim) -> Vec<(&'static str, f64)> {
+        vec![("x_position", sim.qpos()[0])]
+    }
 }

@@ -186,4 +186,11 @@ impl MujocoTask for HumanoidStandupV5Task {
     fn info(&self, info: &Self::Info) -> Vec<(&'static str, f64)> {
         named(&INFO, info)
     }
+
+    fn reset_info(&self, sim: &MujocoSim) -> Vec<(&'static str, f64)> {
+        let (qpos, length, velocity) = (sim.qpos(), sim.ten_length(), sim.ten_velocity());
+        let z_distance = qpos[2] - sim.init_qpos()[2];
+        let values = [qpos[0], qpos[1], z_distance, length[0], length[1], velocity[0], velocity[1]];
+        named(&INFO[..7], &values)
+    }
 }

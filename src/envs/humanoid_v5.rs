@@ -219,4 +219,10 @@ impl MujocoTask for HumanoidV5Task {
     fn info(&self, info: &Self::Info) -> Vec<(&'static str, f64)> {
         named(&INFO, info)
     }
+
+    fn reset_info(&self, sim: &MujocoSim) -> Vec<(&'static str, f64)> {
+        let [x, y, distance] = root_xy_info(sim);
+        let [l0, l1, v0, v1] = tendons(sim);
+        named(&INFO[..7], &[x, y, l0, l1, v0, v1, distance])
+    }
 }

@@ -333,7 +333,8 @@ pub trait Env: Send {
     /// The episode's step counter is left as it is, as Gymnasium's `set_state` does.
     fn set_state(&mut self, state: &[f64]) -> Result<Vec<f64>, EnvError>;
 
-    /// Extra per-step values of the last step (Walker2d: `x_position`, `x_velocity`).
+    /// Extra values of the last step (Walker2d: `x_position`, `x_velocity`), or, before the
+    /// first step of an episode, of its reset (Gymnasium's info of either).
     fn info(&self) -> Vec<(&'static str, f64)> {
         Vec::new()
     }

@@ -109,6 +109,12 @@ pub trait MujocoTask: Clone + Default + fmt::Debug + Send + Sync + 'static {
 
     /// The named values of a step's info, in Gymnasium's order.
     fn info(&self, info: &Self::Info) -> Vec<(&'static str, f64)>;
+
+    /// The info of a reset, of the state it left (Gymnasium's `_get_reset_info`; none for the
+    /// v4 envs).
+    fn reset_info(&self, _sim: &MujocoSim) -> Vec<(&'static str, f64)> {
+        Vec::new()
+    }
 }
 
 /// A task's constructor arguments `kwargs` as `T`, a serde struct with Gymnasium's names and
@@ -633,11 +639,15 @@ pub fn walker_v5_step(
     Transition { reward, terminated: !healthy && terminate_when_unhealthy, info }
 }
 
+/// A v5 planar walker's reset info: `x_position` and `z_distance_from_origin`.
+pub fn walker_v5_reset_info(sim: &MujocoSim) -> Vec<(&'static str, f64)> {
+    let qpos = sim.qpos();
+    vec![("x_position", qpos[0]), ("z_distance_from_origin", qpos[1] - sim.init_qpos()[1])]
+}
+
 /// Names paired with their values, as [`MujocoTask::info`] returns them.
-pub fn named<const N: usize>(
-    names: &[&'static str; N],
-    values: &[f64; N],
-) -> Vec<(&'static str, f64)> {
+pub fn named(names: &[&'static str], values: &[f64]) -> Vec<(&'static str, f64)> {
+    debug_assert_eq!(names.len(), values.len(), "a name per value");
     names.iter().copied().zip(values.iter().copied()).collect()
 }
 
@@ -760,6 +770,12 @@ pub fn step_in_plane(
     let xy = position(sim);
     let dt = sim.dt();
     XyProgress { xy, velocity: [(xy[0] - before[0]) / dt, (xy[1] - before[1]) / dt] }
+}
+
+/// `x_position`, `y_position` and `distance_from_origin` of the root, named: the v5 reset info
+/// of Swimmer and Ant.
+pub fn root_xy_reset_info(sim: &MujocoSim) -> Vec<(&'static str, f64)> {
+    named(&["x_position", "y_position", "distance_from_origin"], &root_xy_info(sim))
 }
 
 /// The named values of an [`XyProgress`] in Gymnasium's order: `x_position`, `y_position`,
@@ -1022,7 +1038,10 @@ impl<T: MujocoTask> Env for MujocoEnv<T> {
     }
 
     fn info(&self) -> Vec<(&'static str, f64)> {
-        self.last_info.as_ref().map(|info| self.task.info(info)).unwrap_or_default()
+        match &self.last_info {
+            Some(info) => self.task.info(info),
+            None => self.task.reset_info(&self.sim),
+        }
     }
 
     fn snapshot(&self) -> Result<serde_json::Value, EnvError> {

@@ -12,8 +12,8 @@ use serde::{Deserialize, Serialize};
 use super::EnvKwargs;
 use super::mujoco::{
     CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, XyProgress,
-    check_common_args, check_weights, mujoco_env_args, obs_state_from, parse_kwargs, step_in_plane,
-    sum_of_squares, uniform_reset, xy_progress_info,
+    check_common_args, check_weights, mujoco_env_args, obs_state_from, parse_kwargs,
+    root_xy_reset_info, step_in_plane, sum_of_squares, uniform_reset, xy_progress_info,
 };
 use super::swimmer::SwimmerTask;
 
@@ -114,5 +114,9 @@ impl MujocoTask for SwimmerV5Task {
             ("reward_ctrl", -ctrl_cost),
         ]);
         info
+    }
+
+    fn reset_info(&self, sim: &MujocoSim) -> Vec<(&'static str, f64)> {
+        root_xy_reset_info(sim)
     }
 }

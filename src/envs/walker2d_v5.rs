@@ -13,7 +13,7 @@ use super::EnvKwargs;
 use super::mujoco::{
     CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, WALKER_V5_INFO,
     WalkerV5Info, WalkerWeights, check_common_args, check_range, check_weights, mujoco_env_args,
-    named, obs_walker, parse_kwargs, uniform_reset, walker_v5_step,
+    named, obs_walker, parse_kwargs, uniform_reset, walker_v5_reset_info, walker_v5_step,
 };
 use super::walker2d::Walker2dTask;
 
@@ -147,5 +147,9 @@ impl MujocoTask for Walker2dV5Task {
 
     fn info(&self, info: &Self::Info) -> Vec<(&'static str, f64)> {
         named(&WALKER_V5_INFO, info)
+    }
+
+    fn reset_info(&self, sim: &MujocoSim) -> Vec<(&'static str, f64)> {
+        walker_v5_reset_info(sim)
     }
 }

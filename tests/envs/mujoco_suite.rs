@@ -29,6 +29,9 @@ struct Header {
     /// Constructor arguments the episode's env was made with (none: the defaults).
     #[serde(default)]
     kwargs: serde_json::Map<String, serde_json::Value>,
+    /// The info `reset` returned (v5 episodes that start from the reset's state).
+    #[serde(default, deserialize_with = "flat_info_option")]
+    reset_info: Option<BTreeMap<String, f64>>,
 }
 
 #[derive(Deserialize)]
@@ -52,6 +55,13 @@ struct TraceStep {
     info: BTreeMap<String, f64>,
     qpos: Vec<f64>,
     qvel: Vec<f64>,
+}
+
+/// [`flat_info`] of a header entry that may be missing.
+fn flat_info_option<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> Result<Option<BTreeMap<String, f64>>, D::Error> {
+    flat_info(d).map(Some)
 }
 
 /// A step's info with each array entry under its own key, `key[i]`.
@@ -153,7 +163,17 @@ fn assert_bits(what: &str, got: &[f64], want: &[f64]) {
     }
 }
 
-/// Replays `trace` from its initial state, comparing every step with Gymnasium's.
+/// Asserts that an env's info has Gymnasium's keys and bits.
+fn assert_info(at: &str, got: &[(&'static str, f64)], want: &BTreeMap<String, f64>) {
+    let got: BTreeMap<String, f64> = got.iter().map(|&(k, v)| (k.to_owned(), v)).collect();
+    assert_eq!(got.keys().collect::<Vec<_>>(), want.keys().collect::<Vec<_>>(), "{at} info");
+    for (key, want) in want {
+        assert_bits(&format!("{at} info.{key}"), &[got[key]], &[*want]);
+    }
+}
+
+/// Replays `trace` from its initial state, comparing every step with Gymnasium's (and, where
+/// the trace has it, the reset's info).
 pub fn replay<T: MujocoTask>(model: &MujocoModel<T>, trace: &Trace, start: Start) {
     let name = &trace.name;
     let init = &trace.header.init;
@@ -170,6 +190,9 @@ pub fn replay<T: MujocoTask>(model: &MujocoModel<T>, trace: &Trace, start: Start
         }
     };
     assert_bits(&format!("{name} ({start:?}) obs0"), &obs0, &trace.header.obs0);
+    if let Some(want) = &trace.header.reset_info {
+        assert_info(&format!("{name} ({start:?}) reset"), &env.info(), want);
+    }
 
     let nq = init.qpos.len();
     for step in &trace.steps {
@@ -182,12 +205,7 @@ pub fn replay<T: MujocoTask>(model: &MujocoModel<T>, trace: &Trace, start: Start
         assert_bits(&format!("{at} reward"), &[out.reward], &[step.reward]);
         assert_eq!(out.terminated, step.terminated, "{at} terminated");
         assert_eq!(out.truncated, step.truncated, "{at} truncated");
-        let info: BTreeMap<String, f64> =
-            env.info().into_iter().map(|(k, v)| (k.to_owned(), v)).collect();
-        assert_eq!(info.keys().collect::<Vec<_>>(), step.info.keys().collect::<Vec<_>>(), "{at}");
-        for (key, want) in &step.info {
-            assert_bits(&format!("{at} info.{key}"), &[info[key]], &[*want]);
-        }
+        assert_info(&at, &env.info(), &step.info);
     }
     let last = trace.steps.last().expect("at least one step");
     assert_eq!(last.terminated, trace.header.end == "terminated", "{name} end");

@@ -171,6 +171,11 @@ fn env_kwargs_errors_name_the_env_and_the_argument() {
             "env.kwargs of Ant-v5: `main_body` = \"nope\": the model has no such body (in ",
         ),
         (
+            "Ant-v5",
+            "main_body = 1.5",
+            "expected a body's index (an integer >= 0) or its name (a string) in `main_body`",
+        ),
+        (
             "Humanoid-v5",
             "contact_cost_range = [1.0, 0.0]",
             "`contact_cost_range` = (1.0, 0.0): must be (low, high) with low <= high",
