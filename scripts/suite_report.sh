@@ -4,7 +4,9 @@
 # docs/suite/<env>.svg and .png. Envs whose runs are missing are skipped with a note.
 #
 #   scripts/suite_report.sh > /tmp/suite_tables.md
+#   scripts/suite_report.sh v5 > /tmp/suite_v5_tables.md   # the v5 envs (scripts/suite.sh v5)
 #   scripts/suite_report.sh hopper ant     # only these envs
+# First comes one table of every env given (a row per env), then each env's own.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cinder="${CINDER:-target/release/cinder}"
@@ -13,6 +15,21 @@ mkdir -p "$figs"
 envs=("$@")
 [ ${#envs[@]} -gt 0 ] || envs=(invertedpendulum reacher inverteddoublependulum swimmer hopper \
     halfcheetah ant humanoid)
+[ "${envs[*]}" != v5 ] || envs=(invertedpendulum_v5 reacher_v5 inverteddoublependulum_v5 \
+    swimmer_v5 hopper_v5 walker_v5 halfcheetah_v5 pusher_v5 ant_v5 humanoid_v5 humanoidstandup_v5)
+dirs=()
+for env in "${envs[@]}"; do [ -d "runs/suite/$env" ] && dirs+=("runs/suite/$env"); done
+if [ ${#dirs[@]} -gt 1 ]; then
+    echo "### Every env"
+    echo
+    echo '```'
+    echo "cinder report ${dirs[*]}"
+    echo '```'
+    echo
+    # The envs' targets differ, so this table has none; each env's own table has its own.
+    "$cinder" report "${dirs[@]}"
+    echo
+fi
 for env in "${envs[@]}"; do
     dir="runs/suite/$env"
     [ -d "$dir" ] || { echo "_(runs missing: $dir)_"; echo; continue; }
