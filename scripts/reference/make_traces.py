@@ -474,8 +474,47 @@ def suite():
             ),
         ],
     )
-    v5(s)
+    v5(s)  # first: the v5 envs take the v4 episodes at default arguments
+    v4_kwargs(s)
     return s
+
+
+def v4_kwargs(s):
+    """One episode per v4 env that takes constructor arguments (Gymnasium's v4 classes of
+    Walker2d, Hopper, HalfCheetah, Swimmer, Ant and Humanoid), every argument off its default,
+    after the env's other episodes. Walker2d-v4's other traces are the shared reference set's
+    seven, so its episode is number 07."""
+    kwargs_eps = {
+        "Walker2d-v4": (93, 1.0, dict(
+            forward_reward_weight=2.0, ctrl_cost_weight=0.01, healthy_reward=0.5,
+            terminate_when_unhealthy=False, healthy_z_range=(0.9, 1.9),
+            healthy_angle_range=(-0.5, 0.5), reset_noise_scale=0.1,
+            exclude_current_positions_from_observation=False)),
+        "Hopper-v4": (95, 1.0, dict(
+            forward_reward_weight=0.5, ctrl_cost_weight=0.1, healthy_reward=2.0,
+            terminate_when_unhealthy=False, healthy_state_range=(-50.0, 50.0),
+            healthy_z_range=(0.6, 3.0), healthy_angle_range=(-0.4, 0.4), reset_noise_scale=0.02,
+            exclude_current_positions_from_observation=False)),
+        "HalfCheetah-v4": (97, 1.0, dict(
+            forward_reward_weight=2.0, ctrl_cost_weight=0.05, reset_noise_scale=0.2,
+            exclude_current_positions_from_observation=False)),
+        "Swimmer-v4": (99, 1.0, dict(
+            forward_reward_weight=1.5, ctrl_cost_weight=1e-3, reset_noise_scale=0.05,
+            exclude_current_positions_from_observation=False)),
+        "Ant-v4": (101, 1.0, dict(
+            ctrl_cost_weight=0.1, use_contact_forces=True, contact_cost_weight=1e-3,
+            healthy_reward=0.5, terminate_when_unhealthy=False, healthy_z_range=(0.3, 0.9),
+            contact_force_range=(-0.5, 0.5), reset_noise_scale=0.05,
+            exclude_current_positions_from_observation=False)),
+        "Humanoid-v4": (103, 0.4, dict(
+            forward_reward_weight=1.0, ctrl_cost_weight=0.05, healthy_reward=2.0,
+            terminate_when_unhealthy=False, healthy_z_range=(0.8, 2.1), reset_noise_scale=0.05,
+            exclude_current_positions_from_observation=False)),
+    }
+    s["Walker2d-v4"] = dict(cause=walker2d_cause, episodes=[], first_index=7)
+    for env_id, (seed, bound, kwargs) in kwargs_eps.items():
+        s[env_id]["episodes"].append(
+            uniform_ep("kwargs_random_uniform", seed, bound, 1.0, cap=300, kwargs=kwargs))
 
 
 def v5(s):
@@ -770,7 +809,7 @@ def write(path, header, steps):
 
 def run_env(env_id, spec, out):
     rows = []
-    for i, episode in enumerate(spec["episodes"]):
+    for i, episode in enumerate(spec["episodes"], start=spec.get("first_index", 0)):
         header, steps, xml, frame_skip = record(env_id, spec, episode)
         name = file_name(env_id, i, episode["pattern"], episode["seed"])
         path = os.path.join(out, name)

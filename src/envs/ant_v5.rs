@@ -12,7 +12,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::EnvKwargs;
-use super::ant::{AntTask, HEALTHY_Z, is_healthy};
+use super::ant::{AntTask, HEALTHY_Z, clipped_contact_forces, is_healthy};
 use super::mujoco::{
     CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, check_body_count,
     check_common_args, check_range, check_weights, mujoco_env_args, named, normal_noise,
@@ -147,13 +147,6 @@ pub type AntV5 = MujocoEnv<AntV5Task>;
 pub type AntV5Model = MujocoModel<AntV5Task>;
 
 impl AntV5Task {
-    /// Gymnasium's `contact_forces`: `clip(cfrc_ext, contact_force_range)`, flattened, world
-    /// body included.
-    fn contact_forces(&self, sim: &MujocoSim) -> Vec<f64> {
-        let (low, high) = self.contact_force_range;
-        sim.cfrc_ext().iter().map(|f| f.clamp(low, high)).collect()
-    }
-
     /// The index of `main_body` in `model`, if it has it.
     fn main_body_index(&self, model: &MjModel) -> Option<usize> {
         match &self.main_body {
@@ -220,7 +213,7 @@ impl MujocoTask for AntV5Task {
         let mut obs = [&sim.qpos()[skip..], sim.qvel()].concat();
         if self.include_cfrc_ext_in_observation {
             // The world body's row (the first 6) is always 0.
-            obs.extend_from_slice(&self.contact_forces(sim)[6..]);
+            obs.extend_from_slice(&clipped_contact_forces(sim, self.contact_force_range)[6..]);
         }
         obs
     }
@@ -236,7 +229,8 @@ impl MujocoTask for AntV5Task {
         let forward_reward = x_velocity * self.forward_reward_weight;
         let healthy_reward = if healthy { self.healthy_reward } else { 0.0 };
         let ctrl_cost = self.ctrl_cost_weight * sum_of_squares(action);
-        let contact_cost = self.contact_cost_weight * sum_of_squares(&self.contact_forces(sim));
+        let contact_cost = self.contact_cost_weight
+            * sum_of_squares(&clipped_contact_forces(sim, self.contact_force_range));
         let reward = (forward_reward + healthy_reward) - (ctrl_cost + contact_cost);
         let [x, y, distance] = root_xy_info(sim);
         let info = [

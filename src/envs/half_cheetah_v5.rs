@@ -11,9 +11,8 @@ use serde::{Deserialize, Serialize};
 use super::EnvKwargs;
 use super::half_cheetah::HalfCheetahTask;
 use super::mujoco::{
-    CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, XProgress,
-    check_common_args, check_weights, mujoco_env_args, normal_noise, obs_state_from, parse_kwargs,
-    step_along_x, sum_of_squares, uniform_noise, x_progress_info,
+    CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, XProgress, check_arg,
+    mujoco_env_args, parse_kwargs, x_progress_info,
 };
 
 /// The HalfCheetah-v5 task, a planar two-legged cat rewarded for forward speed, with its
@@ -44,14 +43,16 @@ pub struct HalfCheetahV5Task {
 
 impl Default for HalfCheetahV5Task {
     fn default() -> Self {
+        let v4 = HalfCheetahTask::default();
         HalfCheetahV5Task {
             xml_file: Self::MODEL_FILE.into(),
             frame_skip: Self::FRAME_SKIP,
             default_camera_config: Self::CAMERA,
-            forward_reward_weight: 1.0,
-            ctrl_cost_weight: 0.1,
-            reset_noise_scale: 0.1,
-            exclude_current_positions_from_observation: true,
+            forward_reward_weight: v4.forward_reward_weight,
+            ctrl_cost_weight: v4.ctrl_cost_weight,
+            reset_noise_scale: v4.reset_noise_scale,
+            exclude_current_positions_from_observation: v4
+                .exclude_current_positions_from_observation,
         }
     }
 }
@@ -61,6 +62,19 @@ pub type HalfCheetahV5 = MujocoEnv<HalfCheetahV5Task>;
 
 /// The HalfCheetah-v5 model (`half_cheetah.xml`, or `xml_file`), shared by all copies.
 pub type HalfCheetahV5Model = MujocoModel<HalfCheetahV5Task>;
+
+impl HalfCheetahV5Task {
+    /// HalfCheetah-v4 with these arguments: v5 steps, observes and resets as v4 does.
+    fn v4(&self) -> HalfCheetahTask {
+        HalfCheetahTask {
+            forward_reward_weight: self.forward_reward_weight,
+            ctrl_cost_weight: self.ctrl_cost_weight,
+            reset_noise_scale: self.reset_noise_scale,
+            exclude_current_positions_from_observation: self
+                .exclude_current_positions_from_observation,
+        }
+    }
+}
 
 impl MujocoTask for HalfCheetahV5Task {
     const ID: &'static str = "HalfCheetah-v5";
@@ -76,36 +90,28 @@ impl MujocoTask for HalfCheetahV5Task {
 
     fn from_kwargs(kwargs: &EnvKwargs) -> Result<Self, String> {
         let task: Self = parse_kwargs(kwargs)?;
-        check_common_args(task.frame_skip, task.reset_noise_scale)?;
-        check_weights(&[
-            ("forward_reward_weight", task.forward_reward_weight),
-            ("ctrl_cost_weight", task.ctrl_cost_weight),
-        ])?;
+        check_arg(task.frame_skip >= 1, "frame_skip", task.frame_skip, ">= 1")?;
+        task.v4().check()?;
         Ok(task)
     }
 
     mujoco_env_args!();
 
     fn obs_dim(&self) -> usize {
-        Self::OBS_DIM + usize::from(!self.exclude_current_positions_from_observation)
+        self.v4().obs_dim()
     }
 
     fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
-        let qpos = uniform_noise(rng, sim.init_qpos(), self.reset_noise_scale);
-        let qvel = normal_noise(rng, sim.init_qvel(), self.reset_noise_scale);
-        (qpos, qvel)
+        self.v4().initial_state(sim, rng)
     }
 
     fn observe(&self, sim: &MujocoSim) -> Vec<f64> {
-        obs_state_from(sim, usize::from(self.exclude_current_positions_from_observation))
+        self.v4().observe(sim)
     }
 
     fn step(&self, sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
-        let progress = step_along_x(sim, action);
-        let forward_reward = self.forward_reward_weight * progress.1;
-        let ctrl_cost = self.ctrl_cost_weight * sum_of_squares(action);
-        let reward = forward_reward - ctrl_cost;
-        Transition { reward, terminated: false, info: (progress, ctrl_cost) }
+        // v4's step; only the info's names differ.
+        self.v4().step(sim, action)
     }
 
     fn info(&self, (progress, ctrl_cost): &Self::Info) -> Vec<(&'static str, f64)> {

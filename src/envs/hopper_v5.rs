@@ -9,7 +9,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::EnvKwargs;
-use super::hopper::HopperTask;
+use super::hopper::{HopperTask, hopper_is_healthy};
 use super::mujoco::{
     CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, WALKER_V5_INFO,
     WalkerV5Info, WalkerWeights, check_common_args, check_range, check_weights, mujoco_env_args,
@@ -85,11 +85,9 @@ pub type HopperV5Model = MujocoModel<HopperV5Task>;
 
 impl HopperV5Task {
     fn is_healthy(&self, sim: &MujocoSim) -> bool {
-        let inside = |(low, high): (f64, f64), v: f64| low < v && v < high;
-        let (qpos, qvel) = (sim.qpos(), sim.qvel());
-        qpos[2..].iter().chain(qvel).all(|&v| inside(self.healthy_state_range, v))
-            && inside(self.healthy_z_range, qpos[1])
-            && inside(self.healthy_angle_range, qpos[2])
+        let (state, z, angle) =
+            (self.healthy_state_range, self.healthy_z_range, self.healthy_angle_range);
+        hopper_is_healthy(sim.qpos(), sim.qvel(), state, z, angle)
     }
 }
 

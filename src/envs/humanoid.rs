@@ -3,33 +3,61 @@
 //! its traces on the same MuJoCo build).
 
 use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
 
+use super::EnvKwargs;
 use super::mujoco::{
     CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, XyProgress,
-    obs_state_and_body_dynamics, pairwise_sum, step_in_plane, sum_of_squares, uniform_reset,
+    check_noise_scale, check_range, check_weights, obs_state_and_body_dynamics, pairwise_sum,
+    parse_kwargs, step_in_plane, sum_of_squares, uniform_reset, v4_healthy_reward,
     xy_progress_info,
 };
 
-const FORWARD_REWARD_WEIGHT: f64 = 1.25;
-const CTRL_COST_WEIGHT: f64 = 0.1;
-const HEALTHY_REWARD: f64 = 5.0;
-/// Healthy iff `HEALTHY_Z.0 < z < HEALTHY_Z.1` (open bounds) for the torso's height `qpos[2]`.
-const HEALTHY_Z: (f64, f64) = (1.0, 2.0);
-/// Reset noise: U(-scale, scale) on every qpos and qvel entry.
-const RESET_NOISE_SCALE: f64 = 1e-2;
-
-/// The Humanoid-v4 task: a 3-D humanoid on a free joint, rewarded for its centre of mass's
-/// speed along x.
+/// The Humanoid-v4 task, a 3-D humanoid on a free joint rewarded for its centre of mass's
+/// speed along x, with its constructor arguments (Gymnasium's names and defaults).
 ///
-/// Observation (376): `qpos[2..]` (22) ++ `qvel` (23) ++ `cinert` (14 × 10) ++ `cvel`
-/// (14 × 6) ++ `qfrc_actuator` (23) ++ `cfrc_ext` (14 × 6), as the last `mj_step` and
-/// `mj_rnePostConstraint` left them (`cfrc_ext` is zero after a reset). Action (17): motor
-/// commands within ±0.4; the control cost uses the raw action. v4 has no contact cost. The
-/// episode terminates when the torso's height leaves `(1, 2)`, and is truncated at the 1000th
-/// step. Info: `reward_linvel`, `reward_quadctrl`, `reward_alive`, `x_position`, `y_position`,
-/// `distance_from_origin`, `x_velocity`, `y_velocity`, `forward_reward`, of the centre of mass.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct HumanoidTask;
+/// Observation (376): `qpos[2..]` (22; all 24 when `exclude_current_positions_from_observation`
+/// is false) ++ `qvel` (23) ++ `cinert` (14 × 10) ++ `cvel` (14 × 6) ++ `qfrc_actuator` (23)
+/// ++ `cfrc_ext` (14 × 6), as the last `mj_step` and `mj_rnePostConstraint` left them
+/// (`cfrc_ext` is zero after a reset). Action (17): motor commands within ±0.4; the control
+/// cost uses the raw action. v4 has no contact cost. Unhealthy when the torso's height leaves
+/// `healthy_z_range` (open): then the episode terminates if `terminate_when_unhealthy`; the
+/// healthy reward follows v4's rule (every step but the unhealthy ones of an env that does not
+/// terminate). Truncated at the 1000th step. Info: `reward_linvel`, `reward_quadctrl`,
+/// `reward_alive`, `x_position`, `y_position`, `distance_from_origin`, `x_velocity`,
+/// `y_velocity`, `forward_reward`, of the centre of mass.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HumanoidTask {
+    /// Weight of the centre of mass's speed along x.
+    pub forward_reward_weight: f64,
+    /// Weight of the squared action.
+    pub ctrl_cost_weight: f64,
+    /// Reward of a step (see above for which).
+    pub healthy_reward: f64,
+    /// End the episode on the first unhealthy step.
+    pub terminate_when_unhealthy: bool,
+    /// Healthy torso heights (open).
+    pub healthy_z_range: (f64, f64),
+    /// Reset noise: U(-scale, scale) on every qpos and qvel entry.
+    pub reset_noise_scale: f64,
+    /// Leave `qpos[0..2]` (x, y) out of the observation.
+    pub exclude_current_positions_from_observation: bool,
+}
+
+impl Default for HumanoidTask {
+    fn default() -> Self {
+        HumanoidTask {
+            forward_reward_weight: 1.25,
+            ctrl_cost_weight: 0.1,
+            healthy_reward: 5.0,
+            terminate_when_unhealthy: true,
+            healthy_z_range: (1.0, 2.0),
+            reset_noise_scale: 1e-2,
+            exclude_current_positions_from_observation: true,
+        }
+    }
+}
 
 /// Humanoid-v4 as an [`Env`](super::Env).
 pub type Humanoid = MujocoEnv<HumanoidTask>;
@@ -63,34 +91,55 @@ impl MujocoTask for HumanoidTask {
         azimuth: None,
     };
 
-    /// The step's progress in the plane and its control cost.
-    type Info = (XyProgress, f64);
+    /// The step's progress in the plane, its control cost and healthy reward.
+    type Info = (XyProgress, f64, f64);
+
+    fn from_kwargs(kwargs: &EnvKwargs) -> Result<Self, String> {
+        let task: Self = parse_kwargs(kwargs)?;
+        check_noise_scale(task.reset_noise_scale)?;
+        check_weights(&[
+            ("forward_reward_weight", task.forward_reward_weight),
+            ("ctrl_cost_weight", task.ctrl_cost_weight),
+            ("healthy_reward", task.healthy_reward),
+        ])?;
+        check_range("healthy_z_range", task.healthy_z_range)?;
+        Ok(task)
+    }
+
+    fn obs_dim(&self) -> usize {
+        Self::OBS_DIM + 2 * usize::from(!self.exclude_current_positions_from_observation)
+    }
 
     fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
-        uniform_reset(sim, rng, RESET_NOISE_SCALE)
+        uniform_reset(sim, rng, self.reset_noise_scale)
     }
 
     fn observe(&self, sim: &MujocoSim) -> Vec<f64> {
-        obs_state_and_body_dynamics(sim)
+        let skip = 2 * usize::from(self.exclude_current_positions_from_observation);
+        obs_state_and_body_dynamics(sim, skip)
     }
 
     fn step(&self, sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
         let progress = step_in_plane(sim, action, mass_center);
         // Gymnasium takes the cost of `data.ctrl`, which holds the raw action.
-        let ctrl_cost = CTRL_COST_WEIGHT * sum_of_squares(action);
-        let forward_reward = FORWARD_REWARD_WEIGHT * progress.velocity[0];
-        let reward = (forward_reward + HEALTHY_REWARD) - ctrl_cost;
+        let ctrl_cost = self.ctrl_cost_weight * sum_of_squares(action);
+        let forward_reward = self.forward_reward_weight * progress.velocity[0];
+        let (low, high) = self.healthy_z_range;
         let z = sim.qpos()[2];
-        let terminated = !(HEALTHY_Z.0 < z && z < HEALTHY_Z.1);
-        Transition { reward, terminated, info: (progress, ctrl_cost) }
+        let healthy = low < z && z < high;
+        let healthy_reward =
+            v4_healthy_reward(healthy, self.terminate_when_unhealthy, self.healthy_reward);
+        let reward = (forward_reward + healthy_reward) - ctrl_cost;
+        let terminated = !healthy && self.terminate_when_unhealthy;
+        Transition { reward, terminated, info: (progress, ctrl_cost, healthy_reward) }
     }
 
-    fn info(&self, (progress, ctrl_cost): &Self::Info) -> Vec<(&'static str, f64)> {
-        let forward_reward = FORWARD_REWARD_WEIGHT * progress.velocity[0];
+    fn info(&self, (progress, ctrl_cost, healthy_reward): &Self::Info) -> Vec<(&'static str, f64)> {
+        let forward_reward = self.forward_reward_weight * progress.velocity[0];
         let mut info = vec![
             ("reward_linvel", forward_reward),
             ("reward_quadctrl", -ctrl_cost),
-            ("reward_alive", HEALTHY_REWARD),
+            ("reward_alive", *healthy_reward),
         ];
         info.extend(xy_progress_info(progress));
         info.push(("forward_reward", forward_reward));

@@ -59,7 +59,7 @@ impl MujocoTask for HumanoidStandupTask {
     }
 
     fn observe(&self, sim: &MujocoSim) -> Vec<f64> {
-        obs_state_and_body_dynamics(sim)
+        obs_state_and_body_dynamics(sim, 2)
     }
 
     fn step(&self, sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {

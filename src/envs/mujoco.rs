@@ -153,6 +153,11 @@ pub fn check_range(name: &str, (low, high): (f64, f64)) -> Result<(), String> {
 /// The arguments every v5 MuJoCo task takes from Gymnasium's `MujocoEnv`, checked.
 pub fn check_common_args(frame_skip: usize, reset_noise_scale: f64) -> Result<(), String> {
     check_arg(frame_skip >= 1, "frame_skip", frame_skip, ">= 1")?;
+    check_noise_scale(reset_noise_scale)
+}
+
+/// Checks a `reset_noise_scale`: finite and `>= 0`.
+pub fn check_noise_scale(reset_noise_scale: f64) -> Result<(), String> {
     check_arg(
         reset_noise_scale.is_finite() && reset_noise_scale >= 0.0,
         "reset_noise_scale",
@@ -618,6 +623,16 @@ pub const WALKER_V5_INFO: [&str; 6] = [
     "reward_survive",
 ];
 
+/// A v4 task's healthy reward: `float(is_healthy or terminate_when_unhealthy) * healthy_reward`,
+/// paid on the terminating step too (v5 pays it on healthy steps only).
+pub fn v4_healthy_reward(
+    healthy: bool,
+    terminate_when_unhealthy: bool,
+    healthy_reward: f64,
+) -> f64 {
+    f64::from(u8::from(healthy || terminate_when_unhealthy)) * healthy_reward
+}
+
 /// A v5 planar walker's step (`walker2d_v5.py`, `hopper_v5.py`): forward speed plus the healthy
 /// reward while `is_healthy` holds, minus the control cost; terminated once it does not, if
 /// `terminate_when_unhealthy`.
@@ -631,7 +646,8 @@ pub fn walker_v5_step(
     let (x_position, x_velocity) = step_along_x(sim, action);
     let healthy = is_healthy(sim);
     let forward_reward = weights.forward * x_velocity;
-    let healthy_reward = if healthy { weights.healthy } else { 0.0 };
+    // Gymnasium's `is_healthy * healthy_reward`.
+    let healthy_reward = f64::from(u8::from(healthy)) * weights.healthy;
     let ctrl_cost = weights.ctrl * sum_of_squares(action);
     let reward = (forward_reward + healthy_reward) - ctrl_cost;
     let z_distance = sim.qpos()[1] - sim.init_qpos()[1];
@@ -651,12 +667,6 @@ pub fn named(names: &[&'static str], values: &[f64]) -> Vec<(&'static str, f64)>
     names.iter().copied().zip(values.iter().copied()).collect()
 }
 
-/// `qpos[1..]` ++ `clip(qvel, ±velocity_clip)`: the observation of the planar walkers, which
-/// leaves out the x position so that the policy cannot depend on it.
-pub fn obs_without_x(sim: &MujocoSim, velocity_clip: f64) -> Vec<f64> {
-    obs_walker(sim, velocity_clip, 1)
-}
-
 /// `qpos[skip..]` ++ `clip(qvel, ±velocity_clip)`: a planar walker's observation, with the x
 /// position (`skip` 0) or without it (`skip` 1).
 pub fn obs_walker(sim: &MujocoSim, velocity_clip: f64, skip: usize) -> Vec<f64> {
@@ -672,11 +682,12 @@ pub fn obs_state_from(sim: &MujocoSim, skip: usize) -> Vec<f64> {
     [&sim.qpos()[skip..], sim.qvel()].concat()
 }
 
-/// `qpos[2..]` ++ `qvel` ++ `cinert` ++ `cvel` ++ `qfrc_actuator` ++ `cfrc_ext`, each flat:
-/// the humanoids' observation, read as the last `mj_step` and `mj_rnePostConstraint` left them.
-pub fn obs_state_and_body_dynamics(sim: &MujocoSim) -> Vec<f64> {
-    [&sim.qpos()[2..], sim.qvel(), sim.cinert(), sim.cvel(), sim.qfrc_actuator(), sim.cfrc_ext()]
-        .concat()
+/// `qpos[skip..]` ++ `qvel` ++ `cinert` ++ `cvel` ++ `qfrc_actuator` ++ `cfrc_ext`, each flat:
+/// the v4 humanoids' observation (`skip` 2 leaves out x and y), read as the last `mj_step` and
+/// `mj_rnePostConstraint` left them.
+pub fn obs_state_and_body_dynamics(sim: &MujocoSim, skip: usize) -> Vec<f64> {
+    let qpos = &sim.qpos()[skip..];
+    [qpos, sim.qvel(), sim.cinert(), sim.cvel(), sim.qfrc_actuator(), sim.cfrc_ext()].concat()
 }
 
 /// Which parts the v5 humanoids observe (their `exclude_current_positions_from_observation`

@@ -15,7 +15,7 @@ use super::mujoco::{
     WalkerV5Info, WalkerWeights, check_common_args, check_range, check_weights, mujoco_env_args,
     named, obs_walker, parse_kwargs, uniform_reset, walker_v5_reset_info, walker_v5_step,
 };
-use super::walker2d::Walker2dTask;
+use super::walker2d::{Walker2dTask, walker_is_healthy};
 
 /// Observed velocities are clipped to ±this.
 const OBS_VELOCITY_CLIP: f64 = 10.0;
@@ -82,9 +82,7 @@ pub type Walker2dV5Model = MujocoModel<Walker2dV5Task>;
 
 impl Walker2dV5Task {
     fn is_healthy(&self, sim: &MujocoSim) -> bool {
-        let inside = |(low, high): (f64, f64), v: f64| low < v && v < high;
-        let (z, angle) = (sim.qpos()[1], sim.qpos()[2]);
-        inside(self.healthy_z_range, z) && inside(self.healthy_angle_range, angle)
+        walker_is_healthy(sim.qpos(), self.healthy_z_range, self.healthy_angle_range)
     }
 }
 

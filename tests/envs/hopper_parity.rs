@@ -1,9 +1,11 @@
-//! Hopper-v4 against Gymnasium 1.1.1 + MuJoCo 3.17.0: the 5 reference traces in
+//! Hopper-v4 against Gymnasium 1.1.1 + MuJoCo 3.17.0: the 6 reference traces in
 //! `tests/fixtures/` replayed from their recorded initial state, bit for bit; and the model's
 //! facts (`tests/fixtures/REFERENCE_SUITE.md`).
 
 use crate::mujoco_suite::{Start, assert_reset_distribution, replay, traces, uniform};
-use cinder::envs::{ActionSpace, Env, EnvError, Hopper, HopperModel, Walker2dModel, make_many};
+use cinder::envs::{
+    ActionSpace, Env, EnvError, Hopper, HopperModel, HopperTask, Walker2dModel, make_many,
+};
 
 fn model() -> HopperModel {
     HopperModel::load_default().expect("run scripts/setup_mujoco.sh")
@@ -11,9 +13,10 @@ fn model() -> HopperModel {
 
 #[test]
 fn hopper_matches_gymnasium_traces_bit_for_bit() {
-    let model = model();
-    let traces = traces("hopper", "Hopper-v4", 5);
+    let traces = traces("hopper", "Hopper-v4", 6);
     for trace in &traces {
+        // The last trace's env has non-default constructor arguments, from its header.
+        let model = trace.model::<HopperTask>();
         replay(&model, trace, Start::SimState);
         // Every trace starts from a reset-like state (zero warm start, time 0), so the
         // Env::set_state path must reproduce all of them too.

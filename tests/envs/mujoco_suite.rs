@@ -40,6 +40,8 @@ struct Init {
     qvel: Vec<f64>,
     qacc_warmstart: Vec<f64>,
     time: f64,
+    /// The episode started with Gymnasium's `set_state` after its reset.
+    set_state: bool,
 }
 
 #[derive(Deserialize)]
@@ -96,6 +98,16 @@ pub struct Trace {
 }
 
 impl Trace {
+    /// The episode ran to the time limit.
+    pub fn is_truncated(&self) -> bool {
+        self.header.end == "truncated"
+    }
+
+    /// The episode started with Gymnasium's `set_state` after its reset.
+    pub fn starts_with_set_state(&self) -> bool {
+        self.header.init.set_state
+    }
+
     /// The model of the env the episode was recorded on: `T` with the trace's constructor
     /// arguments.
     pub fn model<T: MujocoTask>(&self) -> MujocoModel<T> {

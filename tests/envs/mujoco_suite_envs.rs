@@ -121,7 +121,7 @@ suite_env!(
     half_cheetah,
     HalfCheetahTask,
     Facts {
-        traces: ("halfcheetah", 3),
+        traces: ("halfcheetah", 4),
         obs_dim: 17,
         action_bound: 1.0,
         max_episode_steps: 1000,
@@ -138,7 +138,7 @@ suite_env!(
     swimmer,
     SwimmerTask,
     Facts {
-        traces: ("swimmer", 3),
+        traces: ("swimmer", 4),
         obs_dim: 8,
         action_bound: 1.0,
         max_episode_steps: 1000,
@@ -214,7 +214,7 @@ suite_env!(
     ant,
     AntTask,
     Facts {
-        traces: ("ant", 5),
+        traces: ("ant", 6),
         obs_dim: 27,
         action_bound: 1.0,
         max_episode_steps: 1000,
@@ -231,7 +231,7 @@ suite_env!(
     humanoid,
     HumanoidTask,
     Facts {
-        traces: ("humanoid", 6),
+        traces: ("humanoid", 7),
         obs_dim: 376,
         action_bound: 0.4,
         max_episode_steps: 1000,

@@ -182,8 +182,15 @@ fn env_kwargs_errors_name_the_env_and_the_argument() {
         ),
         (
             "Walker2d-v4",
-            "healthy_reward = 2.0",
-            "env.kwargs of Walker2d-v4: it takes no constructor arguments in cinder (got `healthy_reward`)",
+            "frame_skip = 2",
+            "env.kwargs of Walker2d-v4: unknown field `frame_skip`, expected one of \
+             `forward_reward_weight`",
+        ),
+        (
+            "InvertedPendulum-v4",
+            "reset_noise_scale = 0.1",
+            "env.kwargs of InvertedPendulum-v4: it takes no constructor arguments in cinder (got \
+             `reset_noise_scale`)",
         ),
         (
             "Pendulum-v1",
