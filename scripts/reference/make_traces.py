@@ -903,9 +903,9 @@ def goal_cause(env):
     return "goal"
 
 
-def classic_ep(pattern, seed, params, policy, set_state=None, cap=None):
+def classic_ep(pattern, seed, params, policy, set_state=None, cap=None, kwargs=None):
     params = {"action_seed": 3000 + seed, **params}
-    return ep(pattern, seed, params, policy, set_state=set_state, cap=cap)
+    return ep(pattern, seed, params, policy, set_state=set_state, cap=cap, kwargs=kwargs)
 
 
 def classic_suite():
@@ -950,12 +950,32 @@ def classic_suite():
                        set_state=[-1.15, -0.06]),
         ],
     )
+    # Constructor arguments off their defaults, one episode per env that takes any (Acrobot
+    # takes none). Pendulum-v1's other traces are the shared reference set's four, in their own
+    # format, so its episode is number 04.
+    s["CartPole-v1"]["episodes"].append(
+        classic_ep("kwargs_random", 71, {}, random_discrete(2), kwargs=dict(sutton_barto_reward=True)))
+    s["MountainCar-v0"]["episodes"].append(
+        classic_ep("kwargs_pump", 73, {"index": 1}, pump(1, 2, 0), kwargs=dict(goal_velocity=0.05)))
+    s["MountainCarContinuous-v0"]["episodes"].append(
+        classic_ep("kwargs_pump", 75, {"index": 1, "force": 1.0}, pump(1, box(1.0), box(-1.0)),
+                   kwargs=dict(goal_velocity=0.065)))
+    s["Pendulum-v1"] = dict(
+        cause=None,
+        first_index=4,
+        episodes=[classic_ep("kwargs_random_uniform", 77, {"low": -2.0, "high": 2.0},
+                             random_box(-2.0, 2.0), kwargs=dict(g=9.81))],
+    )
     return s
 
 
 def classic_obs(env):
     """The observation of env's current state, as its reset and step build it."""
-    return env._get_ob() if hasattr(env, "_get_ob") else np.array(env.state, dtype=np.float32)
+    if hasattr(env, "_get_ob"):  # Acrobot
+        return env._get_ob()
+    if hasattr(env, "_get_obs"):  # Pendulum
+        return env._get_obs()
+    return np.array(env.state, dtype=np.float32)
 
 
 def classic_action(env, a):
@@ -968,11 +988,9 @@ def classic_action(env, a):
 
 
 def record_classic(env_id, spec, episode):
-    env = gym.make(env_id)
+    env = gym.make(env_id, **episode.get("kwargs", {}))
     u = env.unwrapped
-    obs, reset_info = env.reset(seed=episode["seed"])
-    # Copied now: Humanoid-v5's tendon arrays are views of MjData, which the steps overwrite.
-    reset_info = {k: v.copy() if isinstance(v, np.ndarray) else v for k, v in reset_info.items()}
+    obs, _ = env.reset(seed=episode["seed"])
     set_state = episode["set_state"] is not None
     if set_state:
         u.state = np.array(episode["set_state"], dtype=np.float64)
@@ -989,7 +1007,8 @@ def record_classic(env_id, spec, episode):
     while True:
         action = classic_action(u, episode["policy"](u, t, rng))
         obs, reward, terminated, truncated, info = env.step(action)
-        assert obs.dtype == np.float32 and type(reward) is float
+        # A Python float (Pendulum's is NumPy's float64, a subclass, of the same value).
+        assert obs.dtype == np.float32 and type(reward) in (float, np.float64)
         steps.append(
             {
                 "t": t,
@@ -1016,6 +1035,7 @@ def record_classic(env_id, spec, episode):
         "seed": episode["seed"],
         "pattern": episode["pattern"],
         "pattern_params": episode["params"],
+        "kwargs": episode.get("kwargs", {}),
         "init": init,
         "obs0": obs0,
         "n_steps": len(steps),
@@ -1030,7 +1050,7 @@ def replay_classic(header, steps):
     """Replays the episode on a fresh env whose state is set to `init` (with its dtype) after
     reset; returns the first step (or "obs0") whose observation, reward, flags or state differ
     in any bit, else None."""
-    env = gym.make(header["env"])
+    env = gym.make(header["env"], **header.get("kwargs", {}))
     u = env.unwrapped
     env.reset(seed=header["seed"])
     init = header["init"]
@@ -1055,7 +1075,7 @@ def replay_classic(header, steps):
 
 def run_classic(env_id, spec, out):
     rows = []
-    for i, episode in enumerate(spec["episodes"]):
+    for i, episode in enumerate(spec["episodes"], start=spec.get("first_index", 0)):
         header, steps = record_classic(env_id, spec, episode)
         name = file_name(env_id, i, episode["pattern"], episode["seed"])
         path = os.path.join(out, name)

@@ -72,6 +72,7 @@ mod inverted_double_pendulum_v5;
 mod inverted_pendulum;
 #[cfg(feature = "mujoco")]
 mod inverted_pendulum_v5;
+mod kwargs;
 #[cfg(feature = "mujoco")]
 pub mod mujoco;
 mod pendulum;
@@ -98,8 +99,9 @@ pub use ant::{Ant, AntModel, AntTask};
 #[cfg(feature = "mujoco")]
 pub use ant_v5::{AntV5, AntV5Model, AntV5Task, BodyRef};
 pub use classic_control::{
-    Acrobot, AcrobotPhysics, CartPole, CartPolePhysics, ClassicEnv, MountainCar,
-    MountainCarContinuous, MountainCarContinuousPhysics, MountainCarPhysics, Physics,
+    Acrobot, AcrobotPhysics, CartPole, CartPoleArgs, CartPolePhysics, ClassicEnv, MountainCar,
+    MountainCarArgs, MountainCarContinuous, MountainCarContinuousPhysics, MountainCarPhysics,
+    NoArgs, Physics,
 };
 #[cfg(feature = "mujoco")]
 pub use half_cheetah::{HalfCheetah, HalfCheetahModel, HalfCheetahTask};
@@ -131,7 +133,7 @@ pub use inverted_pendulum::{InvertedPendulum, InvertedPendulumModel, InvertedPen
 pub use inverted_pendulum_v5::{
     InvertedPendulumV5, InvertedPendulumV5Model, InvertedPendulumV5Task,
 };
-pub use pendulum::Pendulum;
+pub use pendulum::{Pendulum, PendulumArgs};
 #[cfg(feature = "mujoco")]
 pub use pusher_v5::{PusherV5, PusherV5Model, PusherV5Task};
 #[cfg(feature = "mujoco")]
@@ -414,7 +416,7 @@ macro_rules! mujoco_entry {
 pub const REGISTRY: &[EnvEntry] = &[
     EnvEntry {
         id: "Pendulum-v1",
-        build: EnvBuild::Ready(make_defaults::<Pendulum>),
+        build: EnvBuild::Ready(Pendulum::make_many),
         // 500 × 500 at Gymnasium's render_fps 30.
         render: render::render_entry!(
             500,
@@ -427,7 +429,7 @@ pub const REGISTRY: &[EnvEntry] = &[
     },
     EnvEntry {
         id: "CartPole-v1",
-        build: EnvBuild::Ready(make_defaults::<CartPole>),
+        build: EnvBuild::Ready(CartPole::make_many),
         // 600 × 400 at Gymnasium's render_fps 50.
         render: render::render_entry!(
             600,
@@ -440,7 +442,7 @@ pub const REGISTRY: &[EnvEntry] = &[
     },
     EnvEntry {
         id: "Acrobot-v1",
-        build: EnvBuild::Ready(make_defaults::<Acrobot>),
+        build: EnvBuild::Ready(Acrobot::make_many),
         // 500 × 500 at Gymnasium's render_fps 15.
         render: render::render_entry!(
             500,
@@ -453,7 +455,7 @@ pub const REGISTRY: &[EnvEntry] = &[
     },
     EnvEntry {
         id: "MountainCar-v0",
-        build: EnvBuild::Ready(make_defaults::<MountainCar>),
+        build: EnvBuild::Ready(MountainCar::make_many),
         // 600 × 400 at Gymnasium's render_fps 30.
         render: render::render_entry!(
             600,
@@ -466,7 +468,7 @@ pub const REGISTRY: &[EnvEntry] = &[
     },
     EnvEntry {
         id: "MountainCarContinuous-v0",
-        build: EnvBuild::Ready(make_defaults::<MountainCarContinuous>),
+        build: EnvBuild::Ready(MountainCarContinuous::make_many),
         // 600 × 400 at Gymnasium's render_fps 30; the flag at its own goal, 0.45.
         render: render::render_entry!(
             600,
@@ -510,20 +512,6 @@ pub const REGISTRY: &[EnvEntry] = &[
     mujoco_entry!("HumanoidStandup-v5", humanoid_standup_v5::HumanoidStandupV5Task, 67.0),
     mujoco_entry!("Pusher-v5", pusher_v5::PusherV5Task, 20.0),
 ];
-
-/// `n` default-constructed copies of `E`, an env that takes no constructor arguments.
-fn make_defaults<E: Env + Default + 'static>(
-    n: usize,
-    kwargs: &EnvKwargs,
-) -> Result<Vec<Box<dyn Env>>, EnvError> {
-    if let Some(key) = kwargs.keys().next() {
-        return Err(EnvError::BadKwargs(format!(
-            "env.kwargs of {}: it takes no constructor arguments in cinder (got `{key}`)",
-            E::default().spec().id
-        )));
-    }
-    Ok((0..n).map(|_| Box::new(E::default()) as Box<dyn Env>).collect())
-}
 
 /// The registry entry of `id`, whether or not this build can make it.
 pub fn find_env(id: &str) -> Option<&'static EnvEntry> {

@@ -29,6 +29,7 @@ use rand_distr::StandardNormal;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
+pub use super::kwargs::{check_arg, check_noise_scale, check_range, check_weights, parse_kwargs};
 use super::{Action, ActionSpace, Env, EnvError, EnvKwargs, EnvSpec, Step, parse_snapshot};
 
 /// What a MuJoCo task defines on top of [`MujocoEnv`]: Gymnasium's task file, minus what its
@@ -65,7 +66,7 @@ pub trait MujocoTask: Clone + Default + fmt::Debug + Send + Sync + 'static {
     fn from_kwargs(kwargs: &EnvKwargs) -> Result<Self, String> {
         match kwargs.keys().next() {
             None => Ok(Self::default()),
-            Some(key) => Err(format!("it takes no constructor arguments in cinder (got `{key}`)")),
+            Some(key) => Err(format!("it takes no constructor arguments (got `{key}`)")),
         }
     }
 
@@ -117,58 +118,10 @@ pub trait MujocoTask: Clone + Default + fmt::Debug + Send + Sync + 'static {
     }
 }
 
-/// A task's constructor arguments `kwargs` as `T`, a serde struct with Gymnasium's names and
-/// defaults that refuses unknown fields: the error names the argument and, for an unknown one,
-/// every argument `T` takes.
-pub fn parse_kwargs<T: DeserializeOwned>(kwargs: &EnvKwargs) -> Result<T, String> {
-    T::deserialize(toml::Value::Table(kwargs.clone())).map_err(|e| {
-        // toml's messages end in a newline; one line reads better after "env.kwargs of ...".
-        e.to_string().split_whitespace().collect::<Vec<_>>().join(" ")
-    })
-}
-
-/// Checks an argument's value, naming it and what it allows.
-pub fn check_arg(
-    ok: bool,
-    name: &str,
-    value: impl fmt::Debug,
-    allowed: &str,
-) -> Result<(), String> {
-    match ok {
-        true => Ok(()),
-        false => Err(format!("`{name}` = {value:?}: must be {allowed}")),
-    }
-}
-
-/// Checks a `(low, high)` range argument: finite or infinite ends, `low <= high`.
-pub fn check_range(name: &str, (low, high): (f64, f64)) -> Result<(), String> {
-    check_arg(
-        !low.is_nan() && !high.is_nan() && low <= high,
-        name,
-        (low, high),
-        "(low, high) with low <= high",
-    )
-}
-
 /// The arguments every v5 MuJoCo task takes from Gymnasium's `MujocoEnv`, checked.
 pub fn check_common_args(frame_skip: usize, reset_noise_scale: f64) -> Result<(), String> {
     check_arg(frame_skip >= 1, "frame_skip", frame_skip, ">= 1")?;
     check_noise_scale(reset_noise_scale)
-}
-
-/// Checks a `reset_noise_scale`: finite and `>= 0`.
-pub fn check_noise_scale(reset_noise_scale: f64) -> Result<(), String> {
-    check_arg(
-        reset_noise_scale.is_finite() && reset_noise_scale >= 0.0,
-        "reset_noise_scale",
-        reset_noise_scale,
-        "finite and >= 0",
-    )
-}
-
-/// Checks that reward weights are finite.
-pub fn check_weights(weights: &[(&str, f64)]) -> Result<(), String> {
-    weights.iter().try_for_each(|&(name, w)| check_arg(w.is_finite(), name, w, "finite"))
 }
 
 /// `np.clip(value, low, high)` of a scalar (NaN stays NaN): the humanoids' cost ranges.

@@ -1,6 +1,7 @@
 //! Pendulum-v1, as Gymnasium 1.1.1 defines it (`gymnasium/envs/classic_control/pendulum.py`).
 //!
-//! Constants: g = 10, m = l = 1, dt = 0.05, max torque 2, max speed 8, 200-step time limit.
+//! Constants: g = 10 (the constructor argument `g`), m = l = 1, dt = 0.05, max torque 2, max
+//! speed 8, 200-step time limit.
 //! The arithmetic follows Gymnasium's expression order in f64 so that replays match its traces.
 
 use rand::{Rng, SeedableRng};
@@ -8,9 +9,9 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::classic_control::{float32, pow2};
-use super::{Action, ActionSpace, Env, EnvError, EnvSpec, Step, parse_snapshot};
+use super::kwargs::{check_arg, parse_kwargs};
+use super::{Action, ActionSpace, Env, EnvError, EnvKwargs, EnvSpec, Step, parse_snapshot};
 
-const G: f64 = 10.0;
 const M: f64 = 1.0;
 const L: f64 = 1.0;
 const DT: f64 = 0.05;
@@ -18,10 +19,25 @@ const MAX_TORQUE: f64 = 2.0;
 const MAX_SPEED: f64 = 8.0;
 const MAX_EPISODE_STEPS: usize = 200;
 
+/// Pendulum-v1's constructor argument (Gymnasium's name and default).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PendulumArgs {
+    /// The gravitational acceleration.
+    pub g: f64,
+}
+
+impl Default for PendulumArgs {
+    fn default() -> Self {
+        PendulumArgs { g: 10.0 }
+    }
+}
+
 /// The inverted pendulum swing-up: observation `[cos θ, sin θ, θ̇]` (f32 values), one torque.
 #[derive(Debug, Clone)]
 pub struct Pendulum {
     spec: EnvSpec,
+    args: PendulumArgs,
     th: f64,
     thdot: f64,
     elapsed: usize,
@@ -35,9 +51,16 @@ impl Default for Pendulum {
 }
 
 impl Pendulum {
-    /// A pendulum at rest hanging down; call [`Env::reset`] before stepping.
+    /// A pendulum at its default arguments, at rest hanging down; call [`Env::reset`] before
+    /// stepping.
     pub fn new() -> Self {
+        Self::with_args(PendulumArgs::default())
+    }
+
+    /// The env with constructor arguments `args`, hanging down at rest.
+    pub fn with_args(args: PendulumArgs) -> Self {
         Pendulum {
+            args,
             spec: EnvSpec {
                 id: "Pendulum-v1".into(),
                 obs_dim: 3,
@@ -49,6 +72,19 @@ impl Pendulum {
             elapsed: 0,
             rng: ChaCha8Rng::seed_from_u64(0),
         }
+    }
+
+    /// `n` copies with the constructor arguments `kwargs` (`g`), or why not.
+    pub(crate) fn make_many(n: usize, kwargs: &EnvKwargs) -> Result<Vec<Box<dyn Env>>, EnvError> {
+        let bad = |why: String| EnvError::BadKwargs(format!("env.kwargs of Pendulum-v1: {why}"));
+        let args: PendulumArgs = parse_kwargs(kwargs).map_err(bad)?;
+        check_arg(args.g.is_finite(), "g", args.g, "finite").map_err(bad)?;
+        Ok((0..n).map(|_| Box::new(Self::with_args(args)) as Box<dyn Env>).collect())
+    }
+
+    /// The env's constructor arguments.
+    pub fn args(&self) -> &PendulumArgs {
+        &self.args
     }
 
     fn obs(&self) -> Vec<f64> {
@@ -93,7 +129,8 @@ impl Env for Pendulum {
         let (th, thdot) = (self.th, self.thdot);
         // The cost is of the state before the step.
         let cost = pow2(angle_normalize(th)) + 0.1 * pow2(thdot) + 0.001 * pow2(u);
-        let new_thdot = (thdot + (3.0 * G / (2.0 * L) * th.sin() + 3.0 / (M * L * L) * u) * DT)
+        let g = self.args.g;
+        let new_thdot = (thdot + (3.0 * g / (2.0 * L) * th.sin() + 3.0 / (M * L * L) * u) * DT)
             .clamp(-MAX_SPEED, MAX_SPEED);
         self.th = th + new_thdot * DT;
         self.thdot = new_thdot;

@@ -1,23 +1,24 @@
 //! The classic-control envs (CartPole-v1, Acrobot-v1, MountainCar-v0, MountainCarContinuous-v0)
 //! against Gymnasium 1.1.1 (`gymnasium/envs/classic_control/`): every trace of
-//! tests/fixtures/REFERENCE_CLASSIC.md replayed from its `init` state, observations (float32),
+//! tests/fixtures/REFERENCE_CLASSIC.md (some with constructor arguments off their defaults)
+//! replayed from its `init` state, observations (float32),
 //! rewards, flags and states bit for bit; `set_state`, snapshot/restore, the reset
 //! distributions, and wrong actions refused as `EnvError`s.
 
 use std::path::PathBuf;
 
 use cinder::envs::{
-    Acrobot, Action, ActionSpace, CartPole, Env, EnvError, MountainCar, MountainCarContinuous,
-    Step, make_many,
+    Acrobot, Action, ActionSpace, CartPole, Env, EnvError, EnvKwargs, MountainCar,
+    MountainCarContinuous, Step, make_many, make_many_with,
 };
 use serde_json::Value;
 
 /// The ids, their trace file prefixes and trace counts.
 const ENVS: [(&str, &str, usize); 4] = [
-    ("CartPole-v1", "cartpole_", 4),
+    ("CartPole-v1", "cartpole_", 5),
     ("Acrobot-v1", "acrobot_", 3),
-    ("MountainCar-v0", "mountaincar_", 3),
-    ("MountainCarContinuous-v0", "mountaincarcontinuous_", 4),
+    ("MountainCar-v0", "mountaincar_", 4),
+    ("MountainCarContinuous-v0", "mountaincarcontinuous_", 5),
 ];
 
 fn traces(prefix: &str) -> Vec<(String, Vec<Value>)> {
@@ -34,6 +35,17 @@ fn traces(prefix: &str) -> Vec<(String, Vec<Value>)> {
         .collect();
     out.sort_by(|a, b| a.0.cmp(&b.0));
     out
+}
+
+/// A trace header's constructor arguments (none: the defaults), as `[env.kwargs]` holds them.
+fn kwargs(header: &Value) -> EnvKwargs {
+    match header.get("kwargs") {
+        None => EnvKwargs::new(),
+        Some(json) => match toml::Value::try_from(json).expect("TOML-able kwargs") {
+            toml::Value::Table(table) => table,
+            other => panic!("kwargs {other}"),
+        },
+    }
 }
 
 fn f64s(v: &Value) -> Vec<f64> {
@@ -107,7 +119,8 @@ fn replays_every_gymnasium_trace_exactly() {
         assert_eq!(traces.len(), count, "{id}: expected {count} traces");
         for (name, lines) in traces {
             assert_eq!(lines[0]["env"], id, "{name}");
-            let mut env = make_many(id, 1).unwrap().pop().unwrap();
+            // The last trace of an env that takes arguments has some off their defaults.
+            let mut env = make_many_with(id, &kwargs(&lines[0]), 1).unwrap().pop().unwrap();
             replay(&name, &lines, env.as_mut());
         }
     }

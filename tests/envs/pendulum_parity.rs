@@ -1,10 +1,11 @@
-//! Pendulum-v1 against Gymnasium 1.1.1: every trace in tests/fixtures/ is replayed from its
+//! Pendulum-v1 against Gymnasium 1.1.1: every trace in tests/fixtures/ (one with `g` off its
+//! default) is replayed from its
 //! recorded initial state and must match observations (as f32), rewards and flags exactly.
 //! A second test checks the reset distribution th ~ U(−π, π), thdot ~ U(−1, 1).
 
 use std::path::PathBuf;
 
-use cinder::envs::{Action, Env, Pendulum};
+use cinder::envs::{Action, Env, Pendulum, PendulumArgs};
 use serde_json::Value;
 
 fn traces() -> Vec<(PathBuf, Vec<Value>)> {
@@ -30,16 +31,23 @@ fn f64s(v: &Value) -> Vec<f64> {
 #[test]
 fn replays_every_gymnasium_trace_exactly() {
     let traces = traces();
-    assert_eq!(traces.len(), 4, "expected the 4 Pendulum traces");
+    assert_eq!(traces.len(), 5, "expected the 5 Pendulum traces");
     for (path, lines) in traces {
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
         let header = &lines[0];
-        let mut env = Pendulum::new();
+        // The shared reference set's four at the default `g`; the generator's fifth with its
+        // own (`kwargs`), its initial state as `init.state`.
+        let args: PendulumArgs = header.get("kwargs").map_or_else(PendulumArgs::default, |k| {
+            serde_json::from_value(k.clone()).expect("Pendulum's kwargs")
+        });
+        let mut env = Pendulum::with_args(args);
         env.reset(Some(0));
         let init = &header["init"];
-        let obs0 = env
-            .set_state(&[init["th"].as_f64().unwrap(), init["thdot"].as_f64().unwrap()])
-            .unwrap();
+        let state = match init.get("state") {
+            Some(state) => f64s(state),
+            None => vec![init["th"].as_f64().unwrap(), init["thdot"].as_f64().unwrap()],
+        };
+        let obs0 = env.set_state(&state).unwrap();
         assert_eq!(obs0, f64s(&header["obs0"]), "{name}: obs0");
         let n_steps = header["n_steps"].as_u64().unwrap() as usize;
         assert_eq!(lines.len(), n_steps + 1, "{name}: line count");

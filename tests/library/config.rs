@@ -189,13 +189,21 @@ fn env_kwargs_errors_name_the_env_and_the_argument() {
         (
             "InvertedPendulum-v4",
             "reset_noise_scale = 0.1",
-            "env.kwargs of InvertedPendulum-v4: it takes no constructor arguments in cinder (got \
+            "env.kwargs of InvertedPendulum-v4: it takes no constructor arguments (got \
              `reset_noise_scale`)",
         ),
         (
-            "Pendulum-v1",
+            "Acrobot-v1",
             "g = 9.81",
-            "env.kwargs of Pendulum-v1: it takes no constructor arguments in cinder (got `g`)",
+            "env.kwargs of Acrobot-v1: it takes no constructor arguments (got `g`)",
+        ),
+        ("Pendulum-v1", "g = \"a\"", "env.kwargs of Pendulum-v1: invalid type: string \"a\""),
+        ("Pendulum-v1", "g = nan", "env.kwargs of Pendulum-v1: `g` = NaN: must be finite"),
+        (
+            "CartPole-v1",
+            "sutton_barto = true",
+            "env.kwargs of CartPole-v1: unknown field `sutton_barto`, expected \
+             `sutton_barto_reward`",
         ),
     ] {
         let e =

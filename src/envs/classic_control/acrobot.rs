@@ -15,7 +15,7 @@ use std::f64::consts::PI;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::{Physics, float32, pow2, uniform};
+use super::{NoArgs, Physics, float32, pow2, uniform};
 use crate::envs::{Action, ActionSpace, EnvError, EnvSpec};
 
 /// `dt`: seconds per step, one RK4 step.
@@ -104,6 +104,8 @@ impl Physics for AcrobotPhysics {
     const STATE: &'static str = "[theta1, theta2, dtheta1, dtheta2]";
     const STATE_DIM: usize = 4;
     type Action = i64;
+    type Args = NoArgs;
+    const TAKES_ARGS: bool = false;
 
     fn reset(rng: &mut ChaCha8Rng) -> Self {
         let drawn: [f64; 4] = uniform(rng, -RESET_BOUND, RESET_BOUND);
@@ -123,7 +125,7 @@ impl Physics for AcrobotPhysics {
         float32(&[theta1.cos(), theta1.sin(), theta2.cos(), theta2.sin(), dtheta1, dtheta2])
     }
 
-    fn step(&mut self, action: i64) -> (f64, bool) {
+    fn step(&mut self, _args: &NoArgs, action: i64) -> (f64, bool) {
         let [theta1, theta2, dtheta1, dtheta2] = self.state;
         let ns = rk4([theta1, theta2, dtheta1, dtheta2, AVAIL_TORQUE[action as usize]]);
         self.state = [

@@ -1,5 +1,5 @@
 //! CartPole-v1's physics, as Gymnasium 1.1.1 defines it
-//! (`gymnasium/envs/classic_control/cartpole.py`, `CartPoleEnv`, default arguments).
+//! (`gymnasium/envs/classic_control/cartpole.py`, `CartPoleEnv`), with its constructor argument.
 //!
 //! The state is float64 (`np.array(..., dtype=np.float64)`), the observation its float32 cast.
 //! Euler integration (`kinematics_integrator = "euler"`), Gymnasium's expression order.
@@ -33,6 +33,15 @@ const X_THRESHOLD: f64 = 2.4;
 /// `reset`'s default bound: each state component ~ U(-0.05, 0.05).
 const RESET_BOUND: f64 = 0.05;
 
+/// CartPole-v1's constructor arguments (Gymnasium's names and defaults).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CartPoleArgs {
+    /// Sutton and Barto's reward: 0 per step, -1 on termination and after it (Gymnasium's
+    /// default pays 1 per step, the terminating one included, and 0 after it).
+    pub sutton_barto_reward: bool,
+}
+
 /// CartPole's state `[x, x_dot, theta, theta_dot]` and `steps_beyond_terminated`.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -49,6 +58,7 @@ impl Physics for CartPolePhysics {
     const STATE: &'static str = "[x, x_dot, theta, theta_dot]";
     const STATE_DIM: usize = 4;
     type Action = i64;
+    type Args = CartPoleArgs;
 
     fn reset(rng: &mut ChaCha8Rng) -> Self {
         let state = uniform(rng, -RESET_BOUND, RESET_BOUND);
@@ -67,7 +77,7 @@ impl Physics for CartPolePhysics {
         float32(&self.state)
     }
 
-    fn step(&mut self, action: i64) -> (f64, bool) {
+    fn step(&mut self, args: &CartPoleArgs, action: i64) -> (f64, bool) {
         let [x, x_dot, theta, theta_dot] = self.state;
         let force = if action == 1 { FORCE_MAG } else { -FORCE_MAG };
         let (costheta, sintheta) = (theta.cos(), theta.sin());
@@ -80,15 +90,22 @@ impl Physics for CartPolePhysics {
         self.state = [x, x_dot + TAU * xacc, theta, theta_dot + TAU * thetaacc];
         let terminated = !(-X_THRESHOLD..=X_THRESHOLD).contains(&x)
             || !(-THETA_THRESHOLD_RADIANS..=THETA_THRESHOLD_RADIANS).contains(&theta);
+        let sutton_barto = args.sutton_barto_reward;
         let reward = match (terminated, self.steps_beyond_terminated) {
-            (false, _) => 1.0,
+            (false, _) => {
+                if sutton_barto {
+                    0.0
+                } else {
+                    1.0
+                }
+            }
             (true, None) => {
                 self.steps_beyond_terminated = Some(0);
-                1.0
+                if sutton_barto { -1.0 } else { 1.0 }
             }
             (true, Some(n)) => {
                 self.steps_beyond_terminated = Some(n + 1);
-                0.0
+                if sutton_barto { -1.0 } else { 0.0 }
             }
         };
         (reward, terminated)

@@ -14,7 +14,9 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 // The same constants: `step`'s literal `0.0025` is MountainCar-v0's `self.gravity`.
-use super::mountain_car::{GRAVITY, MAX_POSITION, MAX_SPEED, MIN_POSITION, RESET_POSITION};
+use super::mountain_car::{
+    GRAVITY, MAX_POSITION, MAX_SPEED, MIN_POSITION, MountainCarArgs, RESET_POSITION,
+};
 use super::{Physics, float32, pow2, uniform};
 use crate::envs::{Action, ActionSpace, EnvError, EnvSpec};
 
@@ -81,7 +83,7 @@ impl Num {
 impl MountainCarContinuousPhysics {
     /// Gymnasium's `step` up to `self.state = np.array([position, velocity], dtype=np.float32)`:
     /// the new position and velocity and whether the goal is reached.
-    fn advance(&self, action: f64) -> (f64, f64, bool) {
+    fn advance(&self, goal_velocity: f64, action: f64) -> (f64, f64, bool) {
         let kind = if self.float32 { Kind::F32 } else { Kind::F64 };
         let (position, velocity) = (Num(self.position, kind), Num(self.velocity, kind));
         // `min(max(action[0], -1.0), 1.0)` returns the Python bound only when it clips.
@@ -109,7 +111,8 @@ impl MountainCarContinuousPhysics {
         if position.0 == position.at(MIN_POSITION) && velocity.0 < 0.0 {
             velocity = Num(0.0, Kind::Py);
         }
-        let terminated = position.0 >= position.at(GOAL_POSITION) && velocity.0 >= 0.0;
+        let terminated =
+            position.0 >= position.at(GOAL_POSITION) && velocity.0 >= velocity.at(goal_velocity);
         (position.0, velocity.0, terminated)
     }
 }
@@ -121,6 +124,7 @@ impl Physics for MountainCarContinuousPhysics {
     const STATE: &'static str = "[position, velocity]";
     const STATE_DIM: usize = 2;
     type Action = f64;
+    type Args = MountainCarArgs;
 
     fn reset(rng: &mut ChaCha8Rng) -> Self {
         let [position] = uniform(rng, RESET_POSITION.0, RESET_POSITION.1);
@@ -139,8 +143,8 @@ impl Physics for MountainCarContinuousPhysics {
         float32(&self.state())
     }
 
-    fn step(&mut self, action: f64) -> (f64, bool) {
-        let (position, velocity, terminated) = self.advance(action);
+    fn step(&mut self, args: &MountainCarArgs, action: f64) -> (f64, bool) {
+        let (position, velocity, terminated) = self.advance(args.goal_velocity, action);
         let base = if terminated { GOAL_REWARD } else { 0.0 };
         // `math.pow(action[0], 2) * 0.1` of the action as given, not the clipped force.
         let reward = base - pow2(action) * 0.1;

@@ -13,16 +13,17 @@ mod continuous_mountain_car;
 mod mountain_car;
 
 pub use acrobot::AcrobotPhysics;
-pub use cartpole::CartPolePhysics;
+pub use cartpole::{CartPoleArgs, CartPolePhysics};
 pub use continuous_mountain_car::MountainCarContinuousPhysics;
-pub use mountain_car::MountainCarPhysics;
+pub use mountain_car::{MountainCarArgs, MountainCarPhysics};
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
-use super::{Action, ActionSpace, Env, EnvError, EnvSpec, Step, parse_snapshot};
+use super::kwargs::parse_kwargs;
+use super::{Action, ActionSpace, Env, EnvError, EnvKwargs, EnvSpec, Step, parse_snapshot};
 
 /// CartPole-v1 (`cartpole.py`): push the cart left (0) or right (1).
 pub type CartPole = ClassicEnv<CartPolePhysics>;
@@ -47,6 +48,12 @@ pub trait Physics: Clone + Send + Serialize + DeserializeOwned + 'static {
     const STATE_DIM: usize;
     /// What a step takes: an action index, or a force.
     type Action: Copy;
+    /// The env's constructor arguments (Gymnasium's keyword arguments, [`Default`] being
+    /// Gymnasium's defaults; [`NoArgs`] for an env that takes none).
+    type Args: Clone + Default + std::fmt::Debug + Send + Sync + DeserializeOwned + 'static;
+    /// Whether [`Self::Args`] has any field ([`ClassicEnv::make_many`] refuses any argument
+    /// otherwise, saying so).
+    const TAKES_ARGS: bool = true;
 
     /// The initial state Gymnasium's `reset` draws, drawn from `rng`.
     fn reset(rng: &mut ChaCha8Rng) -> Self;
@@ -57,8 +64,8 @@ pub trait Physics: Clone + Send + Serialize + DeserializeOwned + 'static {
     fn state(&self) -> Vec<f64>;
     /// The observation of the state (float32 values).
     fn obs(&self) -> Vec<f64>;
-    /// One step: `(reward, terminated)`.
-    fn step(&mut self, action: Self::Action) -> (f64, bool);
+    /// One step under the env's arguments: `(reward, terminated)`.
+    fn step(&mut self, args: &Self::Args, action: Self::Action) -> (f64, bool);
     /// Gymnasium's `action_space` of the env.
     fn action_space() -> ActionSpace;
     /// The typed action of an [`Env::step`] action, or the error saying why it does not fit.
@@ -68,12 +75,18 @@ pub trait Physics: Clone + Send + Serialize + DeserializeOwned + 'static {
 /// A classic-control env: a [`Physics`] with its time limit and own ChaCha8 reset stream
 /// (Gymnasium's NumPy stream is not reproduced; the reset distribution is).
 #[derive(Debug, Clone)]
-pub struct ClassicEnv<P> {
+pub struct ClassicEnv<P: Physics> {
     spec: EnvSpec,
+    args: P::Args,
     physics: P,
     elapsed: usize,
     rng: ChaCha8Rng,
 }
+
+/// The arguments of a classic env that takes none.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoArgs {}
 
 /// What [`Env::snapshot`] records of a [`ClassicEnv`].
 #[derive(Serialize, Deserialize)]
@@ -91,8 +104,13 @@ impl<P: Physics> Default for ClassicEnv<P> {
 }
 
 impl<P: Physics> ClassicEnv<P> {
-    /// The env after `reset(Some(0))`.
+    /// The env at its default arguments after `reset(Some(0))`.
     pub fn new() -> Self {
+        Self::with_args(P::Args::default())
+    }
+
+    /// The env with constructor arguments `args`, after `reset(Some(0))`.
+    pub fn with_args(args: P::Args) -> Self {
         let mut rng = ChaCha8Rng::seed_from_u64(0);
         ClassicEnv {
             spec: EnvSpec {
@@ -101,10 +119,28 @@ impl<P: Physics> ClassicEnv<P> {
                 action_space: P::action_space(),
                 max_episode_steps: P::MAX_EPISODE_STEPS,
             },
+            args,
             physics: P::reset(&mut rng),
             elapsed: 0,
             rng,
         }
+    }
+
+    /// `n` copies with the constructor arguments `kwargs` (Gymnasium's names), or why not.
+    pub(crate) fn make_many(n: usize, kwargs: &EnvKwargs) -> Result<Vec<Box<dyn Env>>, EnvError> {
+        let bad = |why: String| EnvError::BadKwargs(format!("env.kwargs of {}: {why}", P::ID));
+        let args: P::Args = match kwargs.keys().next() {
+            Some(key) if !P::TAKES_ARGS => {
+                return Err(bad(format!("it takes no constructor arguments (got `{key}`)")));
+            }
+            _ => parse_kwargs(kwargs).map_err(bad)?,
+        };
+        Ok((0..n).map(|_| Box::new(Self::with_args(args.clone())) as Box<dyn Env>).collect())
+    }
+
+    /// The env's constructor arguments.
+    pub fn args(&self) -> &P::Args {
+        &self.args
     }
 
     /// The physics, read only.
@@ -114,7 +150,7 @@ impl<P: Physics> ClassicEnv<P> {
 
     /// One step with a typed action (already valid).
     fn advance(&mut self, action: P::Action) -> Step {
-        let (reward, terminated) = self.physics.step(action);
+        let (reward, terminated) = self.physics.step(&self.args, action);
         self.elapsed += 1;
         Step {
             obs: self.physics.obs(),

@@ -25,6 +25,15 @@ pub(super) const GRAVITY: f64 = 0.0025;
 /// `reset`'s default bounds: position ~ U(-0.6, -0.4), velocity 0.
 pub(super) const RESET_POSITION: (f64, f64) = (-0.6, -0.4);
 
+/// The constructor argument of MountainCar-v0 and MountainCarContinuous-v0 (Gymnasium's name
+/// and default).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MountainCarArgs {
+    /// The goal is reached at the goal position with at least this velocity.
+    pub goal_velocity: f64,
+}
+
 /// MountainCar's state `[position, velocity]`.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -40,6 +49,7 @@ impl Physics for MountainCarPhysics {
     const STATE: &'static str = "[position, velocity]";
     const STATE_DIM: usize = 2;
     type Action = i64;
+    type Args = MountainCarArgs;
 
     fn reset(rng: &mut ChaCha8Rng) -> Self {
         let [position] = uniform(rng, RESET_POSITION.0, RESET_POSITION.1);
@@ -58,7 +68,7 @@ impl Physics for MountainCarPhysics {
         float32(&self.state())
     }
 
-    fn step(&mut self, action: i64) -> (f64, bool) {
+    fn step(&mut self, args: &MountainCarArgs, action: i64) -> (f64, bool) {
         let velocity = self.velocity
             + ((action - 1) as f64 * FORCE + (3.0 * self.position).cos() * (-GRAVITY));
         let mut velocity = velocity.clamp(-MAX_SPEED, MAX_SPEED);
@@ -68,7 +78,7 @@ impl Physics for MountainCarPhysics {
             velocity = 0.0;
         }
         (self.position, self.velocity) = (position, velocity);
-        (-1.0, position >= GOAL_POSITION && velocity >= 0.0)
+        (-1.0, position >= GOAL_POSITION && velocity >= args.goal_velocity)
     }
 
     fn action_space() -> ActionSpace {
