@@ -7,7 +7,8 @@ Each state is step STEP (or the trace's middle step, if shorter) of a committed 
 `gymnasium.make(id, render_mode="rgb_array")` (480 x 480, Gymnasium's default camera of the env),
 before the env's first `render()`: envs without a "track" camera aim Gymnasium's free camera at
 the median geom position of the first frame drawn. Writes tests/fixtures/mujoco_frames/<name>.png
-and <name>.json (the id, the trace, the step and the state).
+and <name>.json (the id, the trace, the step, the state and the constructor arguments: a few
+frames are drawn with the renderer's own, `KWARGS_FRAMES`).
 
 It also prints, per env, how far a frame rendered right after `env.step` is from the frame of
 the same state after `set_state`: Gymnasium renders MjData as mj_step leaves it, whose body poses
@@ -65,15 +66,36 @@ FRAMES = [
     ("pusher_v5", "Pusher-v5", "pusher_v5_00_random_uniform_seed5.jsonl"),
 ]
 
+# Frames with the renderer's constructor arguments, as `[env.kwargs]` holds them (TOML keys are
+# strings: `visual_options` maps mjtVisFlag indices, which Gymnasium takes as integers).
+KWARGS_FRAMES = [
+    (
+        "walker2d_v5_free_camera",
+        "Walker2d-v5",
+        "walker2d_v5_00_random_uniform_seed5.jsonl",
+        {"camera_id": -1, "width": 320, "height": 240},
+    ),
+    (
+        "reacher_v5_visual_options",
+        "Reacher-v5",
+        "reacher_v5_00_random_uniform_seed5.jsonl",
+        {"visual_options": {"2": True, "14": True}, "max_geom": 500},
+    ),
+]
 
-def render_one(name, env_id, trace):
+
+def render_one(name, env_id, trace, kwargs=None):
     path = os.path.join("tests/fixtures", trace)
     with open(path) as f:
         lines = [json.loads(line) for line in f]
     header, steps = lines[0], lines[1:]
     step = min(STEP, len(steps) // 2)
     record = steps[step]
-    env = gym.make(env_id, render_mode="rgb_array")
+    kwargs = kwargs or {}
+    made = dict(kwargs)
+    if "visual_options" in made:
+        made["visual_options"] = {int(k): v for k, v in made["visual_options"].items()}
+    env = gym.make(env_id, render_mode="rgb_array", **made)
     env.reset(seed=header["seed"])
     env.unwrapped.set_state(np.array(record["qpos"]), np.array(record["qvel"]))
     frame = env.render()
@@ -84,6 +106,7 @@ def render_one(name, env_id, trace):
         "t": record["t"],
         "qpos": record["qpos"],
         "qvel": record["qvel"],
+        "kwargs": kwargs,
     }
     with open(os.path.join(OUT, name + ".json"), "w") as f:
         json.dump(state, f)
@@ -109,6 +132,8 @@ def main():
     os.makedirs(OUT, exist_ok=True)
     for name, env_id, trace in FRAMES:
         render_one(name, env_id, trace)
+    for name, env_id, trace, kwargs in KWARGS_FRAMES:
+        render_one(name, env_id, trace, kwargs)
 
 
 if __name__ == "__main__":

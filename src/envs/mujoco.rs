@@ -154,6 +154,101 @@ macro_rules! mujoco_env_args {
 }
 pub(super) use mujoco_env_args;
 
+/// The constructor arguments of Gymnasium's `MujocoEnv` that only its renderer reads (every
+/// MuJoCo env takes them): `cinder render` draws with them, training ignores them.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RenderArgs {
+    /// Frame width in pixels (`cinder render --width` overrides it).
+    pub width: u32,
+    /// Frame height in pixels (`cinder render --height` overrides it).
+    pub height: u32,
+    /// The camera by index: -1 the free camera, else a camera of the model.
+    pub camera_id: Option<i32>,
+    /// The camera by name (not with `camera_id`); neither: the model's `"track"` camera if it
+    /// has one, else the free camera.
+    pub camera_name: Option<String>,
+    /// Geoms the scene holds at most.
+    pub max_geom: usize,
+    /// MuJoCo's visualisation flags to set (`mjtVisFlag` index, e.g. `"2"` for
+    /// `mjVIS_JOINT`, to on or off), as Gymnasium's `visual_options`.
+    pub visual_options: std::collections::BTreeMap<String, bool>,
+}
+
+impl Default for RenderArgs {
+    fn default() -> Self {
+        RenderArgs {
+            width: 480,
+            height: 480,
+            camera_id: None,
+            camera_name: None,
+            max_geom: 1000,
+            visual_options: Default::default(),
+        }
+    }
+}
+
+/// The names of [`RenderArgs`]' fields.
+const RENDER_ARG_NAMES: [&str; 6] =
+    ["width", "height", "camera_id", "camera_name", "max_geom", "visual_options"];
+
+/// MuJoCo's number of visualisation flags (`mjNVISFLAG`).
+const VIS_FLAGS: usize = 32;
+
+/// Splits a MuJoCo env's constructor arguments into the task's and the renderer's, checking
+/// the renderer's (`render_mode` is refused: `cinder render` draws RGB frames).
+pub fn split_render_args(kwargs: &EnvKwargs) -> Result<(EnvKwargs, RenderArgs), String> {
+    if kwargs.contains_key("render_mode") {
+        return Err("`render_mode`: cinder's envs draw rgb_array frames, with `cinder render`; \
+                    leave it out"
+            .into());
+    }
+    let (render, task): (EnvKwargs, EnvKwargs) = kwargs
+        .iter()
+        .map(|(k, v)| (k.clone(), v.clone()))
+        .partition(|(k, _)| RENDER_ARG_NAMES.contains(&k.as_str()));
+    let args: RenderArgs = parse_kwargs(&render)?;
+    check_arg(args.width >= 1, "width", args.width, ">= 1")?;
+    check_arg(args.height >= 1, "height", args.height, ">= 1")?;
+    if let (Some(id), Some(name)) = (args.camera_id, &args.camera_name) {
+        return Err(format!(
+            "`camera_id` = {id} and `camera_name` = {name:?}: give one or the other (Gymnasium \
+             refuses both)"
+        ));
+    }
+    for flag in args.visual_options.keys() {
+        let index = flag.parse::<usize>().ok().filter(|&i| i < VIS_FLAGS);
+        check_arg(index.is_some(), "visual_options", flag, "keys mjtVisFlag indices, 0 to 31")?;
+    }
+    Ok((task, args))
+}
+
+impl RenderArgs {
+    /// Checks that the camera these arguments name is one of `model`'s.
+    pub fn check_model(&self, model: &MjModel) -> Result<(), String> {
+        let ncam = model.ffi().ncam;
+        if let Some(id) = self.camera_id {
+            check_arg(
+                -1 <= id && i64::from(id) < ncam,
+                "camera_id",
+                id,
+                &format!("-1 to {}", ncam - 1),
+            )?;
+        }
+        if let Some(name) = &self.camera_name
+            && model.name_to_id(MjtObjBase::mjOBJ_CAMERA, name).is_none()
+        {
+            return Err(format!("`camera_name` = {name:?}: the model has no such camera"));
+        }
+        Ok(())
+    }
+
+    /// The visualisation flags to set, as `(mjtVisFlag index, on)`.
+    pub fn vis_flags(&self) -> impl Iterator<Item = (usize, bool)> + '_ {
+        self.visual_options.iter().filter_map(|(k, &on)| Some((k.parse().ok()?, on)))
+    }
+}
+
 /// The fields of MuJoCo's free camera that an env's `DEFAULT_CAMERA_CONFIG` sets in Gymnasium
 /// (`mujoco_rendering.py`, `_set_cam_config`), after the viewer has aimed the camera at the
 /// median geom position from `model.stat.extent` away. `None` leaves a field as that left it.
@@ -895,11 +990,14 @@ impl<T: MujocoTask> MujocoEnv<T> {
         }
     }
 
-    /// `n` copies on one model, for the task with the constructor arguments `kwargs`.
+    /// `n` copies on one model, for the task with the constructor arguments `kwargs` (the
+    /// renderer's among them are checked against the model, and left to `cinder render`).
     pub(crate) fn make_many(n: usize, kwargs: &EnvKwargs) -> Result<Vec<Box<dyn Env>>, EnvError> {
-        let task = T::from_kwargs(kwargs)
-            .map_err(|e| EnvError::BadKwargs(format!("env.kwargs of {}: {e}", T::ID)))?;
+        let bad = |e: String| EnvError::BadKwargs(format!("env.kwargs of {}: {e}", T::ID));
+        let (task_kwargs, render) = split_render_args(kwargs).map_err(bad)?;
+        let task = T::from_kwargs(&task_kwargs).map_err(bad)?;
         let model = MujocoModel::for_task(task)?;
+        render.check_model(model.mj_model()).map_err(bad)?;
         Ok((0..n).map(|_| Box::new(Self::new(&model)) as Box<dyn Env>).collect())
     }
 

@@ -118,6 +118,15 @@ pub struct SceneOptions {
     pub fast: bool,
 }
 
+/// The frame size an env's constructor arguments ask for (a MuJoCo env's `width` and
+/// `height`, each if given), which `cinder render`'s own flags override.
+pub fn kwargs_frame_size(kwargs: &EnvKwargs) -> (Option<u32>, Option<u32>) {
+    let size = |key: &str| {
+        kwargs.get(key).and_then(|v| v.as_integer()).and_then(|n| u32::try_from(n).ok())
+    };
+    (size("width"), size("height"))
+}
+
 /// Makes a scene of an env with these constructor arguments (which a MuJoCo env's model and
 /// camera depend on; the envs that take none ignore them).
 pub type MakeScene = fn(&SceneOptions, &EnvKwargs) -> Result<Box<dyn Scene>, RenderError>;

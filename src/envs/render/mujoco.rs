@@ -30,7 +30,7 @@ use mujoco_rs::renderer::MjRenderer;
 
 use super::{Frame, RenderError, Scene, SceneOptions, boxed};
 use crate::envs::EnvKwargs;
-use crate::envs::mujoco::{CameraConfig, MujocoModel, MujocoTask};
+use crate::envs::mujoco::{CameraConfig, MujocoModel, MujocoTask, RenderArgs, split_render_args};
 
 /// Side of the shadow map of `--fast` frames (Gymnasium's, the models', is 4096): the shadow
 /// pass is most of the software renderer's time.
@@ -49,8 +49,15 @@ pub struct MujocoScene<T: MujocoTask> {
 
 impl<T: MujocoTask> MujocoScene<T> {
     /// Opens MuJoCo's offscreen renderer for `width × height` frames of `task`'s model, from
-    /// its camera; `fast` draws with a [`FAST_SHADOW_SIZE`] shadow map and no multisampling.
-    pub fn new(task: T, width: u32, height: u32, fast: bool) -> Result<Self, RenderError> {
+    /// the camera `render` names (by default Gymnasium's); `fast` draws with a
+    /// [`FAST_SHADOW_SIZE`] shadow map and no multisampling.
+    pub fn new(
+        task: T,
+        render: &RenderArgs,
+        width: u32,
+        height: u32,
+        fast: bool,
+    ) -> Result<Self, RenderError> {
         let backend = |e: String| RenderError::Backend(e);
         let camera_config = task.camera();
         let mut model = MujocoModel::<T>::for_task(task)
@@ -65,24 +72,37 @@ impl<T: MujocoTask> MujocoScene<T> {
             model.vis_mut().quality.shadowsize = FAST_SHADOW_SIZE;
             model.vis_mut().quality.offsamples = 0;
         }
-        let track = model.name_to_id(MjtObjBase::mjOBJ_CAMERA, "track");
-        let camera = match track {
-            Some(id) => MjvCamera {
-                type_: MjtCamera::mjCAMERA_FIXED as i32,
-                fixedcamid: id as i32,
-                ..MjvCamera::default()
-            },
-            None => MjvCamera {
+        render.check_model(&model).map_err(backend)?;
+        let named = |name: &str| model.name_to_id(MjtObjBase::mjOBJ_CAMERA, name);
+        // Gymnasium's `MujocoRenderer`: no camera named means "track", which a model without
+        // one replaces with the free camera (-1).
+        let camera_id = match (render.camera_id, &render.camera_name) {
+            (Some(id), _) => id,
+            (None, Some(name)) => named(name).map_or(-1, |id| id as i32),
+            (None, None) => named("track").map_or(-1, |id| id as i32),
+        };
+        let camera = match camera_id {
+            -1 => MjvCamera {
                 type_: MjtCamera::mjCAMERA_FREE as i32,
                 fixedcamid: -1,
                 ..MjvCamera::default()
             },
+            id => MjvCamera {
+                type_: MjtCamera::mjCAMERA_FIXED as i32,
+                fixedcamid: id,
+                ..MjvCamera::default()
+            },
         };
+        // Room for `max_geom` geoms in all, as Gymnasium's scene has (never fewer than the
+        // model's own).
+        let ngeom = model.ffi().ngeom as usize;
+        let extra = u32::try_from(render.max_geom.saturating_sub(ngeom)).unwrap_or(u32::MAX);
         let model = Arc::new(model);
-        let renderer = MjRenderer::builder()
+        let mut renderer = MjRenderer::builder()
             .width(width)
             .height(height)
             .camera(camera)
+            .num_visual_internal_geom(extra)
             .build(&model)
             .map_err(|e| {
                 backend(format!(
@@ -90,15 +110,19 @@ impl<T: MujocoTask> MujocoScene<T> {
                      scripts/setup_render.sh to install Mesa's software EGL"
                 ))
             })?;
+        for (flag, on) in render.vis_flags() {
+            renderer.opts_mut().flags[flag] = u8::from(on);
+        }
         let data = MjData::new(model);
         Ok(MujocoScene { data, renderer, camera: camera_config, aimed: false, task: PhantomData })
     }
 
     /// The scene of a registry entry, for the task with the constructor arguments `kwargs`.
     pub fn make(options: &SceneOptions, kwargs: &EnvKwargs) -> Result<Box<dyn Scene>, RenderError> {
-        let task = T::from_kwargs(kwargs)
-            .map_err(|e| RenderError::Backend(format!("env.kwargs of {}: {e}", T::ID)))?;
-        boxed(Self::new(task, options.width, options.height, options.fast))
+        let bad = |e: String| RenderError::Backend(format!("env.kwargs of {}: {e}", T::ID));
+        let (task_kwargs, render) = split_render_args(kwargs).map_err(bad)?;
+        let task = T::from_kwargs(&task_kwargs).map_err(bad)?;
+        boxed(Self::new(task, &render, options.width, options.height, options.fast))
     }
 
     /// Gymnasium's `OffScreenViewer._init_camera` on the current data, then the env's
@@ -177,37 +201,63 @@ mod tests {
     use super::*;
     use crate::envs::{REGISTRY, find_env};
 
-    /// Gymnasium's frame of a recorded state of `name` (scripts/reference/render_mujoco_frames.py),
-    /// its env id and the state, as `[qpos ++ qvel]`.
-    fn gymnasium_frame(name: &str) -> (Vec<u8>, String, Vec<f64>) {
+    /// Gymnasium's frame of a recorded state (scripts/reference/render_mujoco_frames.py).
+    struct Reference {
+        rgb: Vec<u8>,
+        width: u32,
+        height: u32,
+        /// Its env id.
+        id: String,
+        /// `qpos ++ qvel`.
+        state: Vec<f64>,
+        /// The constructor arguments it was drawn with (the renderer's).
+        kwargs: EnvKwargs,
+    }
+
+    fn gymnasium_frame(name: &str) -> Reference {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/mujoco_frames");
         let file = std::fs::File::open(dir.join(format!("{name}.png"))).unwrap();
         let mut reader = png::Decoder::new(std::io::BufReader::new(file)).read_info().unwrap();
         let mut rgb = vec![0; reader.output_buffer_size().unwrap()];
         let info = reader.next_frame(&mut rgb).unwrap();
-        assert_eq!((info.width, info.height, info.color_type), (480, 480, png::ColorType::Rgb));
+        assert_eq!(info.color_type, png::ColorType::Rgb);
         let json = std::fs::read_to_string(dir.join(format!("{name}.json"))).unwrap();
         let json: serde_json::Value = serde_json::from_str(&json).unwrap();
         let values = |key: &str| -> Vec<f64> {
             json[key].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect()
         };
-        let id = json["env"].as_str().unwrap().to_string();
-        (rgb, id, [values("qpos"), values("qvel")].concat())
+        let kwargs = match toml::Value::try_from(&json["kwargs"]).unwrap() {
+            toml::Value::Table(table) => table,
+            other => panic!("{name}: kwargs {other}"),
+        };
+        Reference {
+            rgb,
+            width: info.width,
+            height: info.height,
+            id: json["env"].as_str().unwrap().to_string(),
+            state: [values("qpos"), values("qvel")].concat(),
+            kwargs,
+        }
     }
 
     /// Mean absolute difference per channel, in 1/255, of cinder's frame of the recorded state
-    /// from Gymnasium's, drawn by the scene the registry gives the env.
+    /// from Gymnasium's, drawn by the scene the registry gives the env with the frame's
+    /// constructor arguments, at the size they give (by default the entry's, 480 × 480).
     fn difference(name: &str, fast: bool) -> f64 {
-        let (reference, id, state) = gymnasium_frame(name);
-        let entry = find_env(&id).unwrap().render.unwrap();
+        let reference = gymnasium_frame(name);
+        let id = &reference.id;
+        let entry = find_env(id).unwrap().render.unwrap();
         assert_eq!((entry.width, entry.height), (480, 480), "{id}");
-        let options = SceneOptions { width: 480, height: 480, fast };
-        let mut scene = entry.scene(&id, &options).unwrap();
-        let mut image = Frame::new(480, 480);
-        scene.draw(&state, None, &mut image).unwrap();
+        let (width, height) = super::super::kwargs_frame_size(&reference.kwargs);
+        let (width, height) = (width.unwrap_or(entry.width), height.unwrap_or(entry.height));
+        assert_eq!((width, height), (reference.width, reference.height), "{name}: size");
+        let options = SceneOptions { width, height, fast };
+        let mut scene = entry.scene_with(id, &options, &reference.kwargs).unwrap();
+        let mut image = Frame::new(width, height);
+        scene.draw(&reference.state, None, &mut image).unwrap();
         let total: u64 =
-            image.rgb.iter().zip(&reference).map(|(&a, &b)| a.abs_diff(b) as u64).sum();
-        total as f64 / reference.len() as f64
+            image.rgb.iter().zip(&reference.rgb).map(|(&a, &b)| a.abs_diff(b) as u64).sum();
+        total as f64 / reference.rgb.len() as f64
     }
 
     /// The fixtures' names: every MuJoCo env of the registry has one.
@@ -235,6 +285,52 @@ mod tests {
         "pusher_v5",
     ];
 
+    /// Frames drawn with the renderer's constructor arguments (`camera_id`, `width`, `height`,
+    /// `visual_options`, `max_geom`).
+    const KWARGS_FRAMES: &[&str] = &["walker2d_v5_free_camera", "reacher_v5_visual_options"];
+
+    #[test]
+    fn the_renderers_constructor_arguments_draw_as_gymnasiums() {
+        for name in KWARGS_FRAMES {
+            let exact = difference(name, false);
+            println!("{name} frame vs Gymnasium's: mean |difference| {exact:.4} / 255");
+            assert!(exact < 0.01, "{name}: {exact:.4} / 255 from Gymnasium's");
+        }
+        // Without its arguments, each differs from Gymnasium's frame drawn with them.
+        for name in KWARGS_FRAMES {
+            let mut reference = gymnasium_frame(name);
+            reference.kwargs.retain(|k, _| k == "width" || k == "height");
+            let entry = find_env(&reference.id).unwrap().render.unwrap();
+            let options =
+                SceneOptions { width: reference.width, height: reference.height, fast: false };
+            let mut scene = entry.scene_with(&reference.id, &options, &reference.kwargs).unwrap();
+            let mut image = Frame::new(reference.width, reference.height);
+            scene.draw(&reference.state, None, &mut image).unwrap();
+            assert_ne!(image.rgb, reference.rgb, "{name}: the arguments change the frame");
+        }
+    }
+
+    #[test]
+    fn bad_renderer_arguments_are_errors_naming_them() {
+        let entry = find_env("Walker2d-v5").unwrap().render.unwrap();
+        let options = SceneOptions { width: 8, height: 8, fast: true };
+        for (kwargs, want) in [
+            ("camera_name = \"side\"", "`camera_name` = \"side\": the model has no such camera"),
+            ("camera_id = 5", "`camera_id` = 5: must be -1 to 0"),
+            ("camera_id = 0\ncamera_name = \"track\"", "give one or the other"),
+            ("render_mode = \"human\"", "`render_mode`: cinder's envs draw rgb_array frames"),
+            ("visual_options = { 40 = true }", "`visual_options` = \"40\": must be keys"),
+            ("width = 0", "`width` = 0: must be >= 1"),
+        ] {
+            let kwargs: EnvKwargs = toml::from_str(kwargs).unwrap();
+            let e = entry.scene_with("Walker2d-v5", &options, &kwargs).err().unwrap().to_string();
+            assert!(e.contains(want), "{kwargs}: {e}");
+            // The env refuses them too, before anything runs.
+            let e = crate::envs::make_many_with("Walker2d-v5", &kwargs, 0).err().unwrap();
+            assert!(e.to_string().contains(want), "{kwargs}: {e}");
+        }
+    }
+
     #[test]
     fn every_mujoco_env_frame_matches_gymnasium() {
         let mut failures = Vec::new();
@@ -248,7 +344,7 @@ mod tests {
             }
         }
         assert!(failures.is_empty(), "frames more than 1 / 255 from Gymnasium's: {failures:?}");
-        let drawn: Vec<String> = FRAMES.iter().map(|name| gymnasium_frame(name).1).collect();
+        let drawn: Vec<String> = FRAMES.iter().map(|name| gymnasium_frame(name).id).collect();
         let mujoco_ids: Vec<&str> = REGISTRY
             .iter()
             .filter(|entry| entry.id.ends_with("-v4") || entry.id.ends_with("-v5"))

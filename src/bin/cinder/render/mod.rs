@@ -24,7 +24,7 @@ use crate::eval::{chosen_eval_seed, eval_line};
 use canvas::{Canvas, text_scale};
 use cinder::checkpoint::Checkpoint;
 use cinder::envs::EnvKwargs;
-use cinder::envs::render::{Frame, RenderEntry, Scene, SceneOptions};
+use cinder::envs::render::{Frame, RenderEntry, Scene, SceneOptions, kwargs_frame_size};
 use encode::{FrameSink, Output};
 use record::Played;
 
@@ -106,7 +106,9 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
         ));
     }
     let look = env_look(&env_id)?;
-    let (width, height) = (args.width.unwrap_or(look.width), args.height.unwrap_or(look.height));
+    let (kwargs_width, kwargs_height) = kwargs_frame_size(&kwargs);
+    let width = args.width.or(kwargs_width).unwrap_or(look.width);
+    let height = args.height.or(kwargs_height).unwrap_or(look.height);
     let options = SceneOptions { width, height, fast: args.fast };
     let mut scene = look.scene_with(&env_id, &options, &kwargs).map_err(|e| e.to_string())?;
     let seed = chosen_eval_seed(&opened[0].1.config, args.seed, args.episodes_of_run_seed);
