@@ -583,11 +583,13 @@ def v5(s):
             73,
             1.0,
             1.0,
+            cap=300,
             kwargs=dict(
                 frame_skip=5,
                 forward_reward_weight=0.5,
                 ctrl_cost_weight=0.1,
                 healthy_reward=2.0,
+                terminate_when_unhealthy=False,
                 healthy_state_range=(-50.0, 50.0),
                 healthy_z_range=(0.6, 3.0),
                 healthy_angle_range=(-0.4, 0.4),
@@ -611,9 +613,7 @@ def v5(s):
         "Swimmer-v5": (77, 1.0, dict(
             frame_skip=5, forward_reward_weight=1.5, ctrl_cost_weight=1e-3,
             reset_noise_scale=0.05, exclude_current_positions_from_observation=False)),
-        "InvertedPendulum-v5": (79, 3.0, dict(frame_skip=3, reset_noise_scale=0.05)),
-        "InvertedDoublePendulum-v5": (81, 1.0, dict(
-            frame_skip=4, healthy_reward=5.0, reset_noise_scale=0.05)),
+
         "Reacher-v5": (83, 1.0, dict(
             frame_skip=3, reward_dist_weight=2.0, reward_control_weight=0.5)),
         "Pusher-v5": (85, 2.0, dict(
@@ -641,6 +641,16 @@ def v5(s):
     for env_id, (seed, bound, kwargs) in kwargs_eps.items():
         s[env_id]["episodes"].append(
             uniform_ep("kwargs_random_uniform", seed, bound, 1.0, cap=300, kwargs=kwargs))
+    # The pendulums fall within a few random steps: balanced by LQR instead, so that the
+    # arguments act over a long episode (the LQR gain is computed for the episode's frame_skip).
+    ip_q, ip_r = [1.0, 10.0, 0.1, 0.1], [1.0]
+    s["InvertedPendulum-v5"]["episodes"].append(
+        ep("kwargs_lqr", 79, {"q": ip_q, "r": ip_r}, lqr(ip_q, ip_r), cap=300,
+           kwargs=dict(frame_skip=3, reset_noise_scale=0.05)))
+    idp_q, idp_r = [1.0, 10.0, 10.0, 0.1, 0.1, 0.1], [1.0]
+    s["InvertedDoublePendulum-v5"]["episodes"].append(
+        ep("kwargs_lqr", 81, {"q": idp_q, "r": idp_r}, lqr(idp_q, idp_r), cap=300,
+           kwargs=dict(frame_skip=4, healthy_reward=5.0, reset_noise_scale=0.05)))
 
 
 # ---------------------------------------------------------------------------------------------

@@ -1,15 +1,17 @@
-//! Ant-v4, as Gymnasium 1.1.1 defines it (`gymnasium/envs/mujoco/ant_v4.py`) with its default
-//! kwargs (no contact forces), on the [MuJoCo core](super::mujoco), with Gymnasium's expression
-//! order in f64 (bit for bit against its traces on the same MuJoCo build).
+//! Ant-v4, as Gymnasium 1.1.1 defines it (`gymnasium/envs/mujoco/ant_v4.py`) with its
+//! constructor arguments (by default without contact forces), on the
+//! [MuJoCo core](super::mujoco), with Gymnasium's expression order in f64 (bit for bit against
+//! its traces on the same MuJoCo build).
 
+use mujoco_rs::prelude::MjModel;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::EnvKwargs;
 use super::mujoco::{
     CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, XyProgress,
-    check_noise_scale, check_range, check_weights, normal_noise, parse_kwargs, step_in_plane,
-    sum_of_squares, uniform_noise, v4_healthy_reward, xy_progress_info,
+    check_body_count, check_noise_scale, check_range, check_weights, parse_kwargs, step_in_plane,
+    sum_of_squares, uniform_normal_reset, v4_healthy_reward, xy_progress_info,
 };
 
 /// Healthy iff the state is finite and `HEALTHY_Z.0 <= z <= HEALTHY_Z.1` (closed bounds), by
@@ -141,6 +143,13 @@ impl MujocoTask for AntTask {
         &self.xml_file
     }
 
+    fn check_model(&self, model: &MjModel) -> Result<(), String> {
+        match self.use_contact_forces {
+            true => check_body_count(model, Self::ID, 14),
+            false => Ok(()),
+        }
+    }
+
     fn obs_dim(&self) -> usize {
         // 14 bodies' 6 contact-force entries each, the world's included.
         Self::OBS_DIM
@@ -149,9 +158,7 @@ impl MujocoTask for AntTask {
     }
 
     fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
-        let qpos = uniform_noise(rng, sim.init_qpos(), self.reset_noise_scale);
-        let qvel = normal_noise(rng, sim.init_qvel(), self.reset_noise_scale);
-        (qpos, qvel)
+        uniform_normal_reset(sim, rng, self.reset_noise_scale)
     }
 
     fn observe(&self, sim: &MujocoSim) -> Vec<f64> {

@@ -15,8 +15,8 @@ use super::EnvKwargs;
 use super::ant::{AntTask, HEALTHY_Z, clipped_contact_forces, is_healthy};
 use super::mujoco::{
     CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, check_body_count,
-    check_common_args, check_range, check_weights, mujoco_env_args, named, normal_noise,
-    parse_kwargs, root_xy_info, root_xy_reset_info, step_in_plane, sum_of_squares, uniform_noise,
+    check_common_args, check_range, check_weights, mujoco_env_args, named, parse_kwargs,
+    root_xy_info, root_xy_reset_info, step_in_plane, sum_of_squares, uniform_normal_reset,
 };
 
 /// Bodies of Ant's model, the world included: the observed contact forces are theirs.
@@ -199,20 +199,21 @@ impl MujocoTask for AntV5Task {
             };
             return Err(format!("`main_body` = {body}: the model has no such body"));
         }
-        check_body_count(model, Self::ID, NBODY)
+        match self.include_cfrc_ext_in_observation {
+            true => check_body_count(model, Self::ID, NBODY),
+            false => Ok(()),
+        }
     }
 
     fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
-        let qpos = uniform_noise(rng, sim.init_qpos(), self.reset_noise_scale);
-        let qvel = normal_noise(rng, sim.init_qvel(), self.reset_noise_scale);
-        (qpos, qvel)
+        uniform_normal_reset(sim, rng, self.reset_noise_scale)
     }
 
     fn observe(&self, sim: &MujocoSim) -> Vec<f64> {
         let skip = 2 * usize::from(self.exclude_current_positions_from_observation);
         let mut obs = [&sim.qpos()[skip..], sim.qvel()].concat();
         if self.include_cfrc_ext_in_observation {
-            // The world body's row (the first 6) is always 0.
+            // Without the world body's row (the first 6): its raw forces are always 0.
             obs.extend_from_slice(&clipped_contact_forces(sim, self.contact_force_range)[6..]);
         }
         obs
@@ -227,7 +228,8 @@ impl MujocoTask for AntV5Task {
         let [x_velocity, y_velocity] = progress.velocity;
         let healthy = is_healthy(sim.qpos(), sim.qvel(), self.healthy_z_range);
         let forward_reward = x_velocity * self.forward_reward_weight;
-        let healthy_reward = if healthy { self.healthy_reward } else { 0.0 };
+        // Gymnasium's `is_healthy * healthy_reward` (-0.0 for a negative weight when unhealthy).
+        let healthy_reward = f64::from(u8::from(healthy)) * self.healthy_reward;
         let ctrl_cost = self.ctrl_cost_weight * sum_of_squares(action);
         let contact_cost = self.contact_cost_weight
             * sum_of_squares(&clipped_contact_forces(sim, self.contact_force_range));

@@ -8,8 +8,8 @@ use serde::{Deserialize, Serialize};
 use super::EnvKwargs;
 use super::mujoco::{
     CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, XProgress,
-    check_noise_scale, check_weights, normal_noise, obs_state_from, parse_kwargs, step_along_x,
-    sum_of_squares, uniform_noise, x_progress_info,
+    check_noise_scale, check_weights, obs_state_from, parse_kwargs, step_along_x, sum_of_squares,
+    uniform_normal_reset, x_progress_info,
 };
 
 /// The HalfCheetah-v4 task, a planar two-legged cat rewarded for forward speed, with its
@@ -85,9 +85,7 @@ impl MujocoTask for HalfCheetahTask {
     }
 
     fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
-        let qpos = uniform_noise(rng, sim.init_qpos(), self.reset_noise_scale);
-        let qvel = normal_noise(rng, sim.init_qvel(), self.reset_noise_scale);
-        (qpos, qvel)
+        uniform_normal_reset(sim, rng, self.reset_noise_scale)
     }
 
     fn observe(&self, sim: &MujocoSim) -> Vec<f64> {

@@ -11,8 +11,8 @@ use serde::{Deserialize, Serialize};
 use super::EnvKwargs;
 use super::half_cheetah::HalfCheetahTask;
 use super::mujoco::{
-    CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, XProgress, check_arg,
-    mujoco_env_args, parse_kwargs, x_progress_info,
+    CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, XProgress,
+    check_frame_skip, mujoco_env_args, parse_kwargs, x_progress_info,
 };
 
 /// The HalfCheetah-v5 task, a planar two-legged cat rewarded for forward speed, with its
@@ -90,7 +90,7 @@ impl MujocoTask for HalfCheetahV5Task {
 
     fn from_kwargs(kwargs: &EnvKwargs) -> Result<Self, String> {
         let task: Self = parse_kwargs(kwargs)?;
-        check_arg(task.frame_skip >= 1, "frame_skip", task.frame_skip, ">= 1")?;
+        check_frame_skip(task.frame_skip)?;
         task.v4().check()?;
         Ok(task)
     }

@@ -61,9 +61,9 @@ pub struct HopperV5Task {
 impl Default for HopperV5Task {
     fn default() -> Self {
         HopperV5Task {
-            xml_file: "hopper.xml".into(),
-            frame_skip: 4,
-            default_camera_config: HopperTask::CAMERA,
+            xml_file: Self::MODEL_FILE.into(),
+            frame_skip: Self::FRAME_SKIP,
+            default_camera_config: Self::CAMERA,
             forward_reward_weight: 1.0,
             ctrl_cost_weight: 1e-3,
             healthy_reward: 1.0,

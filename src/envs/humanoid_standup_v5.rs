@@ -145,7 +145,10 @@ impl MujocoTask for HumanoidStandupV5Task {
     }
 
     fn check_model(&self, model: &MjModel) -> Result<(), String> {
-        check_body_count(model, Self::ID, HUMANOID_NBODY)
+        match self.parts().per_body() {
+            true => check_body_count(model, Self::ID, HUMANOID_NBODY),
+            false => Ok(()),
+        }
     }
 
     fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {

@@ -170,7 +170,10 @@ impl MujocoTask for HumanoidV5Task {
     }
 
     fn check_model(&self, model: &MjModel) -> Result<(), String> {
-        check_body_count(model, Self::ID, HUMANOID_NBODY)
+        match self.parts().per_body() {
+            true => check_body_count(model, Self::ID, HUMANOID_NBODY),
+            false => Ok(()),
+        }
     }
 
     fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
@@ -188,7 +191,8 @@ impl MujocoTask for HumanoidV5Task {
         let (min_z, max_z) = self.healthy_z_range;
         let healthy = min_z < z && z < max_z;
         let forward_reward = self.forward_reward_weight * x_velocity;
-        let healthy_reward = if healthy { self.healthy_reward } else { 0.0 };
+        // Gymnasium's `is_healthy * healthy_reward` (-0.0 for a negative weight when unhealthy).
+        let healthy_reward = f64::from(u8::from(healthy)) * self.healthy_reward;
         // Gymnasium squares `data.ctrl`, which holds the raw action.
         let ctrl_cost = self.ctrl_cost_weight * sum_of_squares(action);
         let contact_cost = clip_to(

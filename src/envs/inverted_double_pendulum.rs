@@ -6,8 +6,8 @@
 use rand_chacha::ChaCha8Rng;
 
 use super::mujoco::{
-    CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, clipped, normal_noise,
-    uniform_noise,
+    CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, clipped,
+    uniform_normal_reset,
 };
 
 /// Reward for staying up, before the penalties.
@@ -94,9 +94,7 @@ impl MujocoTask for InvertedDoublePendulumTask {
     type Info = ();
 
     fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
-        let qpos = uniform_noise(rng, sim.init_qpos(), RESET_NOISE_SCALE);
-        let qvel = normal_noise(rng, sim.init_qvel(), RESET_NOISE_SCALE);
-        (qpos, qvel)
+        uniform_normal_reset(sim, rng, RESET_NOISE_SCALE)
     }
 
     fn observe(&self, sim: &MujocoSim) -> Vec<f64> {

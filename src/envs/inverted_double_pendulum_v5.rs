@@ -15,7 +15,7 @@ use super::EnvKwargs;
 use super::inverted_double_pendulum::{InvertedDoublePendulumTask, Penalties, observe, penalties};
 use super::mujoco::{
     CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, check_common_args,
-    check_weights, mujoco_env_args, normal_noise, parse_kwargs, uniform_noise,
+    check_weights, mujoco_env_args, parse_kwargs, uniform_normal_reset,
 };
 
 /// The InvertedDoublePendulum-v5 task: keep a two-link pole upright on a cart.
@@ -83,9 +83,7 @@ impl MujocoTask for InvertedDoublePendulumV5Task {
     mujoco_env_args!();
 
     fn initial_state(&self, sim: &MujocoSim, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
-        let qpos = uniform_noise(rng, sim.init_qpos(), self.reset_noise_scale);
-        let qvel = normal_noise(rng, sim.init_qvel(), self.reset_noise_scale);
-        (qpos, qvel)
+        uniform_normal_reset(sim, rng, self.reset_noise_scale)
     }
 
     fn observe(&self, sim: &MujocoSim) -> Vec<f64> {
@@ -95,7 +93,8 @@ impl MujocoTask for InvertedDoublePendulumV5Task {
     fn step(&self, sim: &mut MujocoSim, action: &[f64]) -> Transition<Self::Info> {
         sim.do_simulation(action);
         let Penalties { dist, vel, fallen } = penalties(sim);
-        let alive_bonus = if fallen { 0.0 } else { self.healthy_reward };
+        // Gymnasium's `healthy_reward * int(not terminated)`.
+        let alive_bonus = self.healthy_reward * f64::from(u8::from(!fallen));
         let reward = alive_bonus - dist - vel;
         Transition { reward, terminated: fallen, info: [alive_bonus, -dist, -vel] }
     }

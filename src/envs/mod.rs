@@ -14,8 +14,8 @@
 //! HalfCheetah-v4, Swimmer-v4, InvertedPendulum-v4, InvertedDoublePendulum-v4, Reacher-v4,
 //! Ant-v4, Humanoid-v4 and HumanoidStandup-v4 — and the v5 envs, Walker2d-v5, Hopper-v5,
 //! HalfCheetah-v5, Swimmer-v5, InvertedPendulum-v5, InvertedDoublePendulum-v5, Reacher-v5,
-//! Ant-v5, Humanoid-v5, HumanoidStandup-v5 and Pusher-v5 (at Gymnasium's default constructor
-//! arguments), need the `mujoco` feature, on by default. It links MuJoCo 3.17.0 through mujoco-rs, whose build script finds the library in
+//! Ant-v5, Humanoid-v5, HumanoidStandup-v5 and Pusher-v5, each with its constructor arguments
+//! (`[env.kwargs]`), need the `mujoco` feature, on by default. It links MuJoCo 3.17.0 through mujoco-rs, whose build script finds the library in
 //! `MUJOCO_DYNAMIC_LINK_DIR` (`scripts/setup_mujoco.sh` installs it into `.mujoco/lib` of this
 //! crate, and this crate's `.cargo/config.toml` points there for builds inside it). With
 //! `default-features = false` cinder needs no MuJoCo library and no environment variables:

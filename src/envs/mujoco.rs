@@ -118,9 +118,15 @@ pub trait MujocoTask: Clone + Default + fmt::Debug + Send + Sync + 'static {
     }
 }
 
-/// The arguments every v5 MuJoCo task takes from Gymnasium's `MujocoEnv`, checked.
+/// Checks a v5 task's `frame_skip`: at least 1.
+pub fn check_frame_skip(frame_skip: usize) -> Result<(), String> {
+    check_arg(frame_skip >= 1, "frame_skip", frame_skip, ">= 1")
+}
+
+/// The arguments most v5 MuJoCo tasks take from Gymnasium's `MujocoEnv` and their own class,
+/// checked.
 pub fn check_common_args(frame_skip: usize, reset_noise_scale: f64) -> Result<(), String> {
-    check_arg(frame_skip >= 1, "frame_skip", frame_skip, ">= 1")?;
+    check_frame_skip(frame_skip)?;
     check_noise_scale(reset_noise_scale)
 }
 
@@ -193,7 +199,7 @@ const RENDER_ARG_NAMES: [&str; 6] =
     ["width", "height", "camera_id", "camera_name", "max_geom", "visual_options"];
 
 /// MuJoCo's number of visualisation flags (`mjNVISFLAG`).
-const VIS_FLAGS: usize = 32;
+const VIS_FLAGS: usize = mujoco_rs::mujoco_c::mjtVisFlag::mjNVISFLAG as usize;
 
 /// Splits a MuJoCo env's constructor arguments into the task's and the renderer's, checking
 /// the renderer's (`render_mode` is refused: `cinder render` draws RGB frames).
@@ -218,14 +224,20 @@ pub fn split_render_args(kwargs: &EnvKwargs) -> Result<(EnvKwargs, RenderArgs), 
     }
     for flag in args.visual_options.keys() {
         let index = flag.parse::<usize>().ok().filter(|&i| i < VIS_FLAGS);
-        check_arg(index.is_some(), "visual_options", flag, "keys mjtVisFlag indices, 0 to 31")?;
+        let allowed = format!("keys mjtVisFlag indices, 0 to {}", VIS_FLAGS - 1);
+        check_arg(index.is_some(), "visual_options", flag, &allowed)?;
     }
     Ok((task, args))
 }
 
 impl RenderArgs {
-    /// Checks that the camera these arguments name is one of `model`'s.
+    /// Checks that the camera these arguments name is one of `model`'s, and that the scene
+    /// holds the model's geoms.
     pub fn check_model(&self, model: &MjModel) -> Result<(), String> {
+        // Gymnasium's scene drops the geoms beyond `max_geom`; cinder's holds them all.
+        let ngeom = model.ffi().ngeom as usize;
+        let allowed = format!(">= the model's {ngeom} geoms");
+        check_arg(self.max_geom >= ngeom, "max_geom", self.max_geom, &allowed)?;
         let ncam = model.ffi().ncam;
         if let Some(id) = self.camera_id {
             check_arg(
@@ -755,6 +767,12 @@ pub struct BodyDynamicsParts {
 }
 
 impl BodyDynamicsParts {
+    /// Whether the observation holds per-body values (`cinert`, `cvel` or `cfrc_ext`), whose
+    /// count depends on the model's bodies.
+    pub fn per_body(&self) -> bool {
+        self.cinert || self.cvel || self.cfrc_ext
+    }
+
     /// Length of the observation of a model with `(nq, nv)` and `nbody` bodies (the world
     /// included).
     pub fn obs_dim(&self, (nq, nv): (usize, usize), nbody: usize) -> usize {
@@ -874,6 +892,19 @@ pub fn uniform_reset(sim: &MujocoSim, rng: &mut ChaCha8Rng, scale: f64) -> (Vec<
     (qpos, qvel)
 }
 
+/// The initial state `init_qpos + U(±scale)` on every qpos entry, then `init_qvel + scale ×
+/// N(0, 1)` on every qvel entry, as Gymnasium's `reset_model` of HalfCheetah, Ant and
+/// InvertedDoublePendulum.
+pub fn uniform_normal_reset(
+    sim: &MujocoSim,
+    rng: &mut ChaCha8Rng,
+    scale: f64,
+) -> (Vec<f64>, Vec<f64>) {
+    let qpos = uniform_noise(rng, sim.init_qpos(), scale);
+    let qvel = normal_noise(rng, sim.init_qvel(), scale);
+    (qpos, qvel)
+}
+
 /// `base[i] + scale × N(0, 1)` for every entry, drawn in order: Gymnasium's
 /// `base + scale * np_random.standard_normal(len)` (the velocity noise of HalfCheetah, Ant and
 /// InvertedDoublePendulum).
@@ -943,6 +974,22 @@ struct MujocoSnapshot<I> {
     elapsed: usize,
     rng: ChaCha8Rng,
     last_info: Option<I>,
+    /// What tasks read of the kinematics before their next `mj_step` recomputes it (absent in
+    /// snapshots of cinder before 2026-12-21).
+    #[serde(default)]
+    kinematics: Option<Kinematics>,
+}
+
+/// The derived quantities tasks read between steps, as the last `mj_step` (or `mj_forward`)
+/// left them: Ant's and Reacher-v4's body positions and Humanoid's centre of mass before a step,
+/// the humanoids' tendons in their reset info. `mj_setState` does not hold them.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Kinematics {
+    xpos: Vec<[f64; 3]>,
+    xipos: Vec<[f64; 3]>,
+    ten_length: Vec<f64>,
+    ten_velocity: Vec<f64>,
 }
 
 /// A MuJoCo task as an [`Env`], with Gymnasium's `MujocoEnv` and `TimeLimit` semantics.
@@ -1112,17 +1159,44 @@ impl<T: MujocoTask> Env for MujocoEnv<T> {
             elapsed: self.elapsed,
             rng: self.rng.clone(),
             last_info: self.last_info,
+            kinematics: Some(Kinematics {
+                xpos: self.sim.data.xpos().to_vec(),
+                xipos: self.sim.data.xipos().to_vec(),
+                ten_length: self.sim.data.ten_length().to_vec(),
+                ten_velocity: self.sim.data.ten_velocity().to_vec(),
+            }),
         };
         serde_json::to_value(snapshot).map_err(Self::snapshot_error)
     }
 
     fn restore(&mut self, snapshot: &serde_json::Value) -> Result<(), EnvError> {
-        let MujocoSnapshot { mj_state, elapsed, rng, last_info } =
+        let MujocoSnapshot { mj_state, elapsed, rng, last_info, kinematics } =
             parse_snapshot(&self.spec.id, snapshot)?;
         let size = self.sim.data.model().state_size(SNAPSHOT_STATE as u32);
         check_state("mj_state", &mj_state, size)?;
+        if let Some(k) = &kinematics {
+            let data = &self.sim.data;
+            let sizes = [data.xpos().len(), data.xipos().len()];
+            let tendons = [data.ten_length().len(), data.ten_velocity().len()];
+            if [k.xpos.len(), k.xipos.len()] != sizes
+                || [k.ten_length.len(), k.ten_velocity.len()] != tendons
+            {
+                return Err(EnvError::BadSnapshot(format!(
+                    "{}: kinematics of another model",
+                    self.spec.id
+                )));
+            }
+        }
         self.sim.data.set_state(&mj_state, SNAPSHOT_STATE as u32).map_err(Self::snapshot_error)?;
-        // Derived quantities need no `mj_forward`: the next `mj_step` recomputes them first.
+        // The rest of the derived quantities need no `mj_forward`: the next `mj_step` computes
+        // them before anything reads them.
+        if let Some(k) = kinematics {
+            let data = &mut self.sim.data;
+            data.xpos_mut().copy_from_slice(&k.xpos);
+            data.xipos_mut().copy_from_slice(&k.xipos);
+            data.ten_length_mut().copy_from_slice(&k.ten_length);
+            data.ten_velocity_mut().copy_from_slice(&k.ten_velocity);
+        }
         self.elapsed = elapsed;
         self.rng = rng;
         self.last_info = last_info;

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use super::EnvKwargs;
 use super::mujoco::{
-    CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, check_arg,
+    CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, check_frame_skip,
     check_weights, mujoco_env_args, norm, parse_kwargs, sum_of_squares, uniform_noise,
 };
 /// The object starts uniform in `[-0.3, 0) × [-0.2, 0.2)`, redrawn until it is farther than
@@ -93,7 +93,7 @@ impl MujocoTask for PusherV5Task {
 
     fn from_kwargs(kwargs: &EnvKwargs) -> Result<Self, String> {
         let task: Self = parse_kwargs(kwargs)?;
-        check_arg(task.frame_skip >= 1, "frame_skip", task.frame_skip, ">= 1")?;
+        check_frame_skip(task.frame_skip)?;
         check_weights(&[
             ("reward_near_weight", task.reward_near_weight),
             ("reward_dist_weight", task.reward_dist_weight),

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use super::EnvKwargs;
 use super::mujoco::{
-    CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, check_arg,
+    CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, check_frame_skip,
     check_weights, mujoco_env_args, norm, parse_kwargs, sum_of_squares,
 };
 use super::reacher::{ReacherTask, fingertip_to_target};
@@ -70,7 +70,7 @@ impl MujocoTask for ReacherV5Task {
 
     fn from_kwargs(kwargs: &EnvKwargs) -> Result<Self, String> {
         let task: Self = parse_kwargs(kwargs)?;
-        check_arg(task.frame_skip >= 1, "frame_skip", task.frame_skip, ">= 1")?;
+        check_frame_skip(task.frame_skip)?;
         check_weights(&[
             ("reward_dist_weight", task.reward_dist_weight),
             ("reward_control_weight", task.reward_control_weight),

@@ -7,9 +7,9 @@ use serde::{Deserialize, Serialize};
 
 use super::EnvKwargs;
 use super::mujoco::{
-    MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, XyProgress, check_noise_scale,
-    check_weights, obs_state_from, parse_kwargs, step_in_plane, sum_of_squares, uniform_reset,
-    xy_progress_info,
+    CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, XyProgress,
+    check_noise_scale, check_weights, obs_state_from, parse_kwargs, step_in_plane, sum_of_squares,
+    uniform_reset, xy_progress_info,
 };
 
 /// The Swimmer-v4 task, a three-link swimmer in a viscous fluid rewarded for speed along x,
@@ -24,6 +24,9 @@ use super::mujoco::{
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SwimmerTask {
+    /// The free camera's fields for rendered frames (Swimmer-v4 alone of the v4 classes passes
+    /// this argument of Gymnasium's `MujocoEnv` through).
+    pub default_camera_config: CameraConfig,
     /// Weight of the speed along x.
     pub forward_reward_weight: f64,
     /// Weight of the squared action.
@@ -37,6 +40,7 @@ pub struct SwimmerTask {
 impl Default for SwimmerTask {
     fn default() -> Self {
         SwimmerTask {
+            default_camera_config: CameraConfig::NONE,
             forward_reward_weight: 1.0,
             ctrl_cost_weight: 1e-4,
             reset_noise_scale: 0.1,
@@ -83,6 +87,10 @@ impl MujocoTask for SwimmerTask {
         let task: Self = parse_kwargs(kwargs)?;
         task.check()?;
         Ok(task)
+    }
+
+    fn camera(&self) -> CameraConfig {
+        self.default_camera_config
     }
 
     fn obs_dim(&self) -> usize {

@@ -11,8 +11,8 @@ use serde::{Deserialize, Serialize};
 
 use super::EnvKwargs;
 use super::mujoco::{
-    CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, XyProgress, check_arg,
-    mujoco_env_args, parse_kwargs, root_xy_reset_info, xy_progress_info,
+    CameraConfig, MujocoEnv, MujocoModel, MujocoSim, MujocoTask, Transition, XyProgress,
+    check_frame_skip, mujoco_env_args, parse_kwargs, root_xy_reset_info, xy_progress_info,
 };
 use super::swimmer::SwimmerTask;
 
@@ -67,6 +67,7 @@ impl SwimmerV5Task {
     /// Swimmer-v4 with these arguments: v5 steps, observes and resets as v4 does.
     fn v4(&self) -> SwimmerTask {
         SwimmerTask {
+            default_camera_config: self.default_camera_config,
             forward_reward_weight: self.forward_reward_weight,
             ctrl_cost_weight: self.ctrl_cost_weight,
             reset_noise_scale: self.reset_noise_scale,
@@ -91,7 +92,7 @@ impl MujocoTask for SwimmerV5Task {
 
     fn from_kwargs(kwargs: &EnvKwargs) -> Result<Self, String> {
         let task: Self = parse_kwargs(kwargs)?;
-        check_arg(task.frame_skip >= 1, "frame_skip", task.frame_skip, ">= 1")?;
+        check_frame_skip(task.frame_skip)?;
         task.v4().check()?;
         Ok(task)
     }

@@ -76,15 +76,6 @@ pub(super) fn walker_is_healthy(qpos: &[f64], z_range: (f64, f64), angle: (f64, 
     inside(z_range, qpos[1]) && inside(angle, qpos[2])
 }
 
-impl Walker2d {
-    /// Walker2d-v4's health test on a qpos at the default arguments: torso height and angle
-    /// inside their open ranges.
-    pub fn is_healthy(qpos: &[f64]) -> bool {
-        let task = Walker2dTask::default();
-        walker_is_healthy(qpos, task.healthy_z_range, task.healthy_angle_range)
-    }
-}
-
 /// Checks the arguments Walker2d-v4 and Hopper-v4 share (the v4 walkers take no model, frame
 /// skip or camera).
 pub(super) fn check_v4_walker_args(

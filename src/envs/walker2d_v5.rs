@@ -59,9 +59,9 @@ pub struct Walker2dV5Task {
 impl Default for Walker2dV5Task {
     fn default() -> Self {
         Walker2dV5Task {
-            xml_file: "walker2d_v5.xml".into(),
-            frame_skip: 4,
-            default_camera_config: Walker2dTask::CAMERA,
+            xml_file: Self::MODEL_FILE.into(),
+            frame_skip: Self::FRAME_SKIP,
+            default_camera_config: Self::CAMERA,
             forward_reward_weight: 1.0,
             ctrl_cost_weight: 1e-3,
             healthy_reward: 1.0,

@@ -8,7 +8,7 @@ use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 use crate::support::assert_same_checkpoint;
-use cinder::envs::{Action, Env, Pendulum, Walker2d, Walker2dModel};
+use cinder::envs::{Action, Env, Pendulum, Walker2d, Walker2dModel, make_many};
 use cinder::logger::tensorboard::read_scalars;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -195,12 +195,24 @@ pub(super) fn assert_same_run(a: &Path, b: &Path) {
 /// Builds a fresh env.
 type MakeEnv = Box<dyn Fn() -> Box<dyn Env>>;
 
+/// A registry env's maker.
+fn registered(id: &'static str) -> (&'static str, MakeEnv) {
+    (id, Box::new(move || make_many(id, 1).unwrap().pop().unwrap()))
+}
+
+/// Snapshots continue bit for bit: Pendulum, Walker2d, and the MuJoCo tasks that read the
+/// kinematics between steps (Ant's and Reacher-v4's body positions, Humanoid's centre of mass,
+/// the humanoids' tendons in their v5 reset info).
 #[test]
-fn pendulum_and_walker2d_snapshots_continue_bit_for_bit() {
+fn snapshots_continue_bit_for_bit() {
     let model = Walker2dModel::load_default().expect("run scripts/setup_mujoco.sh");
-    let make: [(&str, MakeEnv); 2] = [
+    let make: [(&str, MakeEnv); 6] = [
         ("Pendulum-v1", Box::new(|| Box::new(Pendulum::new()) as Box<dyn Env>)),
         ("Walker2d-v4", Box::new(move || Box::new(Walker2d::new(&model)) as Box<dyn Env>)),
+        registered("Ant-v5"),
+        registered("Reacher-v4"),
+        registered("Humanoid-v4"),
+        registered("HumanoidStandup-v5"),
     ];
     for (id, make) in &make {
         let mut env = make();
@@ -240,6 +252,12 @@ fn pendulum_and_walker2d_snapshots_continue_bit_for_bit() {
             }
             t += 1;
         }
+        // Right after a reset, the info is the reset's, of the restored state.
+        env.reset(Some(7));
+        let mut copy = make();
+        copy.reset(Some(8));
+        copy.restore(&env.snapshot().unwrap()).unwrap();
+        assert_eq!(env.info(), copy.info(), "{id}: the reset info after a restore");
         assert!(
             copy.restore(&serde_json::json!({"elapsed": 3})).is_err(),
             "{id}: a bad snapshot is refused"

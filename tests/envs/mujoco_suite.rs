@@ -202,8 +202,11 @@ pub fn replay<T: MujocoTask>(model: &MujocoModel<T>, trace: &Trace, start: Start
         }
     };
     assert_bits(&format!("{name} ({start:?}) obs0"), &obs0, &trace.header.obs0);
-    if let Some(want) = &trace.header.reset_info {
-        assert_info(&format!("{name} ({start:?}) reset"), &env.info(), want);
+    assert_eq!(env.spec().obs_dim, obs0.len(), "{name}: the spec's obs_dim");
+    let v5 = trace.header.env.ends_with("-v5");
+    match &trace.header.reset_info {
+        Some(want) => assert_info(&format!("{name} ({start:?}) reset"), &env.info(), want),
+        None => assert!(!v5 || init.set_state, "{name}: a v5 trace from its reset has reset_info"),
     }
 
     let nq = init.qpos.len();

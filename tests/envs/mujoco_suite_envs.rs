@@ -8,9 +8,9 @@ use crate::mujoco_suite::{
 };
 use cinder::envs::mujoco::{MujocoEnv, MujocoModel, MujocoTask};
 use cinder::envs::{
-    Action, ActionSpace, AntTask, AntV5Task, Env, EnvError, HalfCheetahTask, HalfCheetahV5Task,
-    HopperV5Task, HumanoidStandupTask, HumanoidStandupV5Task, HumanoidTask, HumanoidV5Task,
-    InvertedDoublePendulumTask, InvertedDoublePendulumV5Task, InvertedPendulumTask,
+    Action, ActionSpace, AntTask, AntV5Task, Env, EnvError, EnvKwargs, HalfCheetahTask,
+    HalfCheetahV5Task, HopperV5Task, HumanoidStandupTask, HumanoidStandupV5Task, HumanoidTask,
+    HumanoidV5Task, InvertedDoublePendulumTask, InvertedDoublePendulumV5Task, InvertedPendulumTask,
     InvertedPendulumV5Task, PusherV5Task, ReacherTask, ReacherV5Task, SwimmerTask, SwimmerV5Task,
     Walker2dTask, Walker2dV5Task, make_many,
 };
@@ -554,4 +554,34 @@ fn unknown_env_ids_list_every_known_id() {
         assert!(message.contains(entry.id), "{} is missing from: {message}", entry.id);
     }
     assert_eq!(cinder::envs::REGISTRY.len(), 26, "{message}");
+}
+
+/// The reset distribution of `T` with `reset_noise_scale = scale`: uniform on every qpos entry,
+/// and uniform (`uniform_qvel`) or normal on every qvel entry.
+fn check_scaled_reset<T: MujocoTask>(scale: f64, uniform_qvel: bool) {
+    let kwargs: EnvKwargs = toml::from_str(&format!("reset_noise_scale = {scale}")).unwrap();
+    let task = T::from_kwargs(&kwargs).unwrap();
+    let model = MujocoModel::<T>::for_task(task).unwrap();
+    let (nq, nv) = (model.mj_model().nq() as usize, model.mj_model().nv() as usize);
+    let init = [model.mj_model().qpos0().to_vec(), vec![0.0; nv]].concat();
+    let noise = match uniform_qvel {
+        true => uniform(nq + nv, scale),
+        false => [uniform(nq, scale), normal(nv, scale)].concat(),
+    };
+    let mut env = MujocoEnv::<T>::new(&model);
+    assert_reset_distribution(&mut env, &init, &noise, RESETS);
+}
+
+/// `reset_noise_scale` off its default scales the reset noise, of the kind each env draws:
+/// uniform on qpos and qvel (Walker2d-v5, Swimmer-v4, Humanoid-v5), uniform on qpos and normal
+/// on qvel (HalfCheetah-v5, Ant-v4, InvertedDoublePendulum-v5). The traces cannot show it:
+/// they start from Gymnasium's recorded reset state.
+#[test]
+fn reset_noise_scale_scales_the_reset_noise() {
+    check_scaled_reset::<Walker2dV5Task>(0.1, true);
+    check_scaled_reset::<SwimmerTask>(0.3, true);
+    check_scaled_reset::<HumanoidV5Task>(0.05, true);
+    check_scaled_reset::<HalfCheetahV5Task>(0.2, false);
+    check_scaled_reset::<AntTask>(0.05, false);
+    check_scaled_reset::<InvertedDoublePendulumV5Task>(0.3, false);
 }

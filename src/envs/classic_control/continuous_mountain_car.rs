@@ -1,6 +1,6 @@
 //! MountainCarContinuous-v0's physics, as Gymnasium 1.1.1 defines it
-//! (`gymnasium/envs/classic_control/continuous_mountain_car.py`, `Continuous_MountainCarEnv`,
-//! default arguments).
+//! (`gymnasium/envs/classic_control/continuous_mountain_car.py`, `Continuous_MountainCarEnv`),
+//! with its constructor argument.
 //!
 //! Its arithmetic mixes float32, float64 and Python floats under NumPy 2's promotion rules
 //! (NEP 50), and the result depends on which: `reset` (and `set_state`) leave a float64 state,

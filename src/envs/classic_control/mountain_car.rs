@@ -1,5 +1,5 @@
 //! MountainCar-v0's physics, as Gymnasium 1.1.1 defines it
-//! (`gymnasium/envs/classic_control/mountain_car.py`, `MountainCarEnv`, default arguments).
+//! (`gymnasium/envs/classic_control/mountain_car.py`, `MountainCarEnv`), with its constructor argument.
 //!
 //! The state `(position, velocity)` stays float64 (`np.clip` of float64 scalars, `math.cos`);
 //! the observation is its float32 cast.

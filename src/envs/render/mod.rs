@@ -104,6 +104,12 @@ pub trait Scene {
         action: Option<&[f64]>,
         out: &mut Frame,
     ) -> Result<(), RenderError>;
+
+    /// The frame rate of one frame per env step, where the env's arguments change it from its
+    /// registry entry's (a MuJoCo env's `frame_skip` or model timestep); `None`: the entry's.
+    fn fps(&self) -> Option<f64> {
+        None
+    }
 }
 
 /// What a scene is asked to draw.

@@ -3,7 +3,8 @@
 //! `mujoco_rendering.py`):
 //!
 //! - the offscreen buffer is resized to the frame (`model.vis.global_.offwidth/offheight`);
-//! - no camera is named, so Gymnasium looks for the model's `"track"` camera. Where there is one
+//! - with no `camera_id` or `camera_name` argument Gymnasium looks for the model's `"track"`
+//!   camera (a named camera, or `camera_id`, is used as given; -1 is the free camera). Where there is one
 //!   (Walker2d, Hopper, HalfCheetah, Swimmer, Ant, Humanoid, HumanoidStandup; `mode="trackcom"`
 //!   in their XML) it renders from it as a fixed camera (`mjCAMERA_FIXED`). Where there is none
 //!   (InvertedPendulum, InvertedDoublePendulum, Reacher) it renders from the free camera, which
@@ -11,7 +12,8 @@
 //!   `geom_xpos`, `distance` the model's `stat.extent`, azimuth and elevation MuJoCo's defaults;
 //! - then the env's `DEFAULT_CAMERA_CONFIG` ([`CameraConfig`]) sets fields of that free camera,
 //!   which a fixed camera does not read;
-//! - default visual options and every geom category, as `mjv_updateScene(..., mjCAT_ALL)`.
+//! - default visual options but the `visual_options` argument's, and every geom category, as
+//!   `mjv_updateScene(..., mjCAT_ALL)`.
 //!
 //! The scene is drawn from the state (qpos ++ qvel) after `mj_forward`, as after Gymnasium's
 //! `set_state`. Right after `env.step`, Gymnasium's `MjData` holds body poses computed at the
@@ -38,6 +40,8 @@ pub const FAST_SHADOW_SIZE: i32 = 1024;
 
 /// Draws the states of the MuJoCo task `T` with MuJoCo.
 pub struct MujocoScene<T: MujocoTask> {
+    /// Gymnasium's `render_fps` of the task: `round(1 / dt)`.
+    fps: f64,
     data: MjData<Arc<MjModel>>,
     renderer: MjRenderer,
     /// The task's `default_camera_config`.
@@ -60,6 +64,7 @@ impl<T: MujocoTask> MujocoScene<T> {
     ) -> Result<Self, RenderError> {
         let backend = |e: String| RenderError::Backend(e);
         let camera_config = task.camera();
+        let frame_skip = task.frame_skip() as f64;
         let mut model = MujocoModel::<T>::for_task(task)
             .map_err(|e| backend(e.to_string()))?
             .mj_model()
@@ -113,8 +118,16 @@ impl<T: MujocoTask> MujocoScene<T> {
         for (flag, on) in render.vis_flags() {
             renderer.opts_mut().flags[flag] = u8::from(on);
         }
+        let fps = (1.0 / (model.opt().timestep * frame_skip)).round();
         let data = MjData::new(model);
-        Ok(MujocoScene { data, renderer, camera: camera_config, aimed: false, task: PhantomData })
+        Ok(MujocoScene {
+            fps,
+            data,
+            renderer,
+            camera: camera_config,
+            aimed: false,
+            task: PhantomData,
+        })
     }
 
     /// The scene of a registry entry, for the task with the constructor arguments `kwargs`.
@@ -191,6 +204,10 @@ impl<T: MujocoTask> Scene for MujocoScene<T> {
         })?;
         out.rgb.copy_from_slice(rgb);
         Ok(())
+    }
+
+    fn fps(&self) -> Option<f64> {
+        Some(self.fps)
     }
 }
 
@@ -286,7 +303,8 @@ mod tests {
     ];
 
     /// Frames drawn with the renderer's constructor arguments (`camera_id`, `width`, `height`,
-    /// `visual_options`, `max_geom`).
+    /// `visual_options`; the Reacher frame's `max_geom`, above what the scene needs, changes
+    /// nothing).
     const KWARGS_FRAMES: &[&str] = &["walker2d_v5_free_camera", "reacher_v5_visual_options"];
 
     #[test]
@@ -311,6 +329,20 @@ mod tests {
     }
 
     #[test]
+    fn a_scenes_frame_rate_follows_the_envs_frame_skip() {
+        let entry = find_env("Walker2d-v5").unwrap().render.unwrap();
+        let options = SceneOptions { width: 8, height: 8, fast: true };
+        let scene = |kwargs: &str| {
+            let kwargs: EnvKwargs = toml::from_str(kwargs).unwrap();
+            entry.scene_with("Walker2d-v5", &options, &kwargs).unwrap().fps()
+        };
+        assert_eq!(scene(""), Some(entry.fps), "the entry's 125 at frame_skip 4");
+        // Gymnasium's `render_fps = round(1 / dt)`, dt = 0.002 × frame_skip.
+        assert_eq!(scene("frame_skip = 2"), Some(250.0));
+        assert_eq!(scene("frame_skip = 3"), Some(167.0));
+    }
+
+    #[test]
     fn bad_renderer_arguments_are_errors_naming_them() {
         let entry = find_env("Walker2d-v5").unwrap().render.unwrap();
         let options = SceneOptions { width: 8, height: 8, fast: true };
@@ -319,7 +351,8 @@ mod tests {
             ("camera_id = 5", "`camera_id` = 5: must be -1 to 0"),
             ("camera_id = 0\ncamera_name = \"track\"", "give one or the other"),
             ("render_mode = \"human\"", "`render_mode`: cinder's envs draw rgb_array frames"),
-            ("visual_options = { 40 = true }", "`visual_options` = \"40\": must be keys"),
+            ("visual_options = { 31 = true }", "`visual_options` = \"31\": must be keys"),
+            ("max_geom = 3", "`max_geom` = 3: must be >= the model's"),
             ("width = 0", "`width` = 0: must be >= 1"),
         ] {
             let kwargs: EnvKwargs = toml::from_str(kwargs).unwrap();

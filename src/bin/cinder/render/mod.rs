@@ -122,7 +122,8 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
         tiles.push(Tile { label: dir.display().to_string(), played });
     }
     let movie = Movie { tiles: &tiles, env_id, kwargs, look, options };
-    movie.write(scene.as_mut(), &output, args.fps.unwrap_or(look.fps))
+    let fps = args.fps.or(scene.fps()).unwrap_or(look.fps);
+    movie.write(scene.as_mut(), &output, fps)
 }
 
 /// Threads that draw frames (software rendering: one per core, up to this many).
