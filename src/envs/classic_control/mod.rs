@@ -51,8 +51,8 @@ pub trait Physics: Clone + Send + Serialize + DeserializeOwned + 'static {
     /// The env's constructor arguments (Gymnasium's keyword arguments, [`Default`] being
     /// Gymnasium's defaults; [`NoArgs`] for an env that takes none).
     type Args: Clone + Default + std::fmt::Debug + Send + Sync + DeserializeOwned + 'static;
-    /// Whether [`Self::Args`] has any field ([`ClassicEnv::make_many`] refuses any argument
-    /// otherwise, saying so).
+    /// Whether [`Self::Args`] has any field (building the env from `[env.kwargs]` refuses any
+    /// argument otherwise, saying so).
     const TAKES_ARGS: bool = true;
 
     /// The initial state Gymnasium's `reset` draws, drawn from `rng`.
