@@ -1,5 +1,6 @@
 //! Constructor arguments (`[env.kwargs]`): parsing a table into an env's argument struct and
-//! checking values, with errors that name the argument and what it allows.
+//! checking values, with errors that name the argument and what it allows (the range, noise
+//! and weight checks are the MuJoCo envs').
 
 use std::fmt;
 
@@ -31,6 +32,7 @@ pub fn check_arg(
 }
 
 /// Checks a `(low, high)` range argument: finite or infinite ends, `low <= high`.
+#[cfg(feature = "mujoco")]
 pub fn check_range(name: &str, (low, high): (f64, f64)) -> Result<(), String> {
     check_arg(
         !low.is_nan() && !high.is_nan() && low <= high,
@@ -41,6 +43,7 @@ pub fn check_range(name: &str, (low, high): (f64, f64)) -> Result<(), String> {
 }
 
 /// Checks a `reset_noise_scale`: finite and `>= 0`.
+#[cfg(feature = "mujoco")]
 pub fn check_noise_scale(reset_noise_scale: f64) -> Result<(), String> {
     check_arg(
         reset_noise_scale.is_finite() && reset_noise_scale >= 0.0,
@@ -51,6 +54,7 @@ pub fn check_noise_scale(reset_noise_scale: f64) -> Result<(), String> {
 }
 
 /// Checks that reward weights are finite.
+#[cfg(feature = "mujoco")]
 pub fn check_weights(weights: &[(&str, f64)]) -> Result<(), String> {
     weights.iter().try_for_each(|&(name, w)| check_arg(w.is_finite(), name, w, "finite"))
 }

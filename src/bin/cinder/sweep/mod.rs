@@ -196,7 +196,8 @@ fn plan(out: &Path, runs: &[spec::RunSpec], retry_failed: bool, owner: bool) -> 
     for run in runs {
         let dir = run.dir(out);
         let resumable = RunState::is_resumable(&dir);
-        let start = match RunState::of(&dir) {
+        let planned = RunState::of(&dir);
+        let start = match &planned {
             RunState::Running { elsewhere: true, .. } if owner && resumable => Start::Resume,
             RunState::Running { elsewhere: true, .. } if owner => Start::Fresh,
             RunState::Done | RunState::Running { .. } => continue,
@@ -212,7 +213,7 @@ fn plan(out: &Path, runs: &[spec::RunSpec], retry_failed: bool, owner: bool) -> 
             | RunState::Pending
             | RunState::Failed { .. } => Start::Fresh,
         };
-        jobs.push(Job { run: run.clone(), dir, start });
+        jobs.push(Job { run: run.clone(), dir, start, planned });
     }
     jobs
 }

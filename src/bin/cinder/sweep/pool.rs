@@ -34,6 +34,18 @@ pub struct Job {
     pub dir: PathBuf,
     /// How it starts.
     pub start: Start,
+    /// Its state when the sweep planned it.
+    pub planned: RunState,
+}
+
+impl Job {
+    /// Why the job is no longer to run, if another process took the run since it was planned
+    /// (two sweeps on one folder): it is done, or running. Starting it afresh would delete it.
+    fn taken_since_planned(&self) -> Option<RunState> {
+        let now = RunState::of(&self.dir);
+        let taken = matches!(now, RunState::Done | RunState::Running { .. });
+        (taken && now != self.planned).then_some(now)
+    }
 }
 
 /// How the pool runs its jobs.
@@ -83,6 +95,11 @@ pub fn run_pool(
         let stopping = signals.load(Ordering::Relaxed) > 0;
         while !stopping && active.len() < options.jobs.max(1) {
             let Some(job) = queue.next() else { break };
+            if let Some(now) = job.taken_since_planned() {
+                display.line(&format!("{}: {now} by another sweep; skipped", job.run.name()));
+                done += usize::from(now == RunState::Done);
+                continue;
+            }
             let verb = if job.start == Start::Resume { "resumed" } else { "started" };
             display.line(&format!("{}: {verb}", job.run.name()));
             active.push(spawn(&exe, spec, job, options.stop_after_steps)?);
@@ -202,4 +219,30 @@ fn count_signals() -> Result<Arc<AtomicUsize>, String> {
     })
     .map_err(|e| format!("installing the Ctrl-C handler: {e}"))?;
     Ok(count)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_run_another_sweep_took_since_the_plan_is_not_started() {
+        let dir = std::env::temp_dir().join(format!("cinder-pool-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let run = RunSpec { point: "base".into(), overrides: Vec::new(), seed: 0 };
+        let job = Job { run, dir: dir.clone(), start: Start::Fresh, planned: RunState::of(&dir) };
+        assert_eq!(job.planned, RunState::Pending);
+        assert_eq!(job.taken_since_planned(), None, "still pending: start it");
+        std::fs::create_dir_all(&dir).unwrap();
+        let log = format!("[sweep] started pid {} on {}\n", std::process::id(), state::host());
+        std::fs::write(dir.join(LOG_FILE), log).unwrap();
+        assert!(matches!(job.taken_since_planned(), Some(RunState::Running { .. })));
+        std::fs::write(dir.join("summary.json"), "{}").unwrap();
+        assert_eq!(job.taken_since_planned(), Some(RunState::Done), "done: never start it over");
+        // A run whose state has not changed since the plan is started as planned (as a Slurm
+        // task takes over a run it saw running on another host).
+        let over = Job { planned: RunState::Done, ..job };
+        assert_eq!(over.taken_since_planned(), None);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

@@ -127,7 +127,7 @@ fn error_line(log: &str, status: &str) -> String {
 }
 
 /// This host's name, to tell whether a recorded pid is ours to check.
-fn host() -> String {
+pub(super) fn host() -> String {
     std::fs::read_to_string("/proc/sys/kernel/hostname")
         .map_or_else(|_| "localhost".into(), |h| h.trim().to_string())
 }
