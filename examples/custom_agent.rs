@@ -45,13 +45,13 @@ impl Env for Line {
         &self.spec
     }
 
-    fn reset(&mut self, seed: Option<u64>) -> Vec<f64> {
+    fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f64>, EnvError> {
         if let Some(seed) = seed {
             self.rng = ChaCha8Rng::seed_from_u64(seed);
         }
         self.x = rand::Rng::random_range(&mut self.rng, -1.0..1.0);
         self.t = 0;
-        vec![self.x]
+        Ok(vec![self.x])
     }
 
     fn step(&mut self, action: Action<'_>) -> Result<Step, EnvError> {

@@ -47,13 +47,13 @@ impl Env for PointMass {
         &self.spec
     }
 
-    fn reset(&mut self, seed: Option<u64>) -> Vec<f64> {
+    fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f64>, EnvError> {
         if let Some(seed) = seed {
             self.rng = ChaCha8Rng::seed_from_u64(seed);
         }
         self.state = [self.rng.random_range(-1.0..1.0), self.rng.random_range(-1.0..1.0), 0.0, 0.0];
         self.steps = 0;
-        self.state.to_vec()
+        Ok(self.state.to_vec())
     }
 
     fn step(&mut self, action: Action<'_>) -> Result<Step, EnvError> {

@@ -190,7 +190,7 @@ fn refine(th0: f64, thdot0: f64, start: Vec<f64>) -> Vec<f64> {
 /// The return of `actions` played on cinder's Pendulum env from the state `seed` resets to.
 fn score_on_env(seed: u64, actions: &[f64]) -> f64 {
     let mut env = Pendulum::new();
-    env.reset(Some(seed));
+    env.reset(Some(seed)).unwrap();
     actions.iter().map(|&u| env.step(Action::Box(&[u])).expect("a valid action").reward).sum()
 }
 
@@ -245,7 +245,7 @@ fn set_optimum(tables: &[ValueTables], set_seed: u64, episodes: usize) -> Vec<So
     for i in 0..episodes {
         let seed = derive_seed(set_seed, i as u64);
         let mut env = Pendulum::new();
-        let start_obs = env.reset(Some(seed));
+        let start_obs = env.reset(Some(seed)).unwrap();
         let (th0, w0) = (env.state()[0], env.state()[1]);
         let best = tables
             .iter()

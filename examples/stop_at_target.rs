@@ -29,14 +29,14 @@ impl Env for Line {
     fn spec(&self) -> &EnvSpec {
         &self.spec
     }
-    fn reset(&mut self, seed: Option<u64>) -> Vec<f64> {
+    fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f64>, EnvError> {
         if let Some(seed) = seed {
             self.next_start = seed;
         }
         self.x = (self.next_start % 200) as f64 / 100.0 - 1.0;
         self.next_start = self.next_start.wrapping_mul(6364136223846793005).wrapping_add(1442695);
         self.t = 0;
-        vec![self.x]
+        Ok(vec![self.x])
     }
     fn step(&mut self, action: Action<'_>) -> Result<Step, EnvError> {
         let action = self.spec.box_action(action)?;

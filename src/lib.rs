@@ -25,10 +25,10 @@
 //!
 //! impl Env for Line {
 //!     fn spec(&self) -> &EnvSpec { &self.spec }
-//!     fn reset(&mut self, seed: Option<u64>) -> Vec<f64> {
+//!     fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f64>, EnvError> {
 //!         self.x = seed.map_or(1.0, |s| (s % 200) as f64 / 100.0 - 1.0);
 //!         self.t = 0;
-//!         vec![self.x]
+//!         Ok(vec![self.x])
 //!     }
 //!     fn step(&mut self, action: Action<'_>) -> Result<Step, EnvError> {
 //!         let action = self.spec.box_action(action)?;

@@ -46,12 +46,12 @@ impl Env for Recorder {
         self.env.spec()
     }
 
-    fn reset(&mut self, seed: Option<u64>) -> Vec<f64> {
-        let obs = self.env.reset(seed);
+    fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f64>, EnvError> {
+        let obs = self.env.reset(seed)?;
         let frame =
             RecordedStep { state: self.env.state(), action: None, step: 0, return_so_far: 0.0 };
         self.log().push(vec![frame]);
-        obs
+        Ok(obs)
     }
 
     fn step(&mut self, action: Action<'_>) -> Result<Step, EnvError> {

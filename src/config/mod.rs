@@ -43,8 +43,22 @@ pub struct Config {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct EnvConfig {
-    /// Gymnasium id: one of [`crate::envs::REGISTRY`] ("Pendulum-v1", "Walker2d-v4", ...).
+    /// Gymnasium id. With `backend = "cinder"`: one of [`crate::envs::REGISTRY`]
+    /// ("Pendulum-v1", "Walker2d-v4", ...); with `"gymnasium"`: any id `gymnasium.make` takes,
+    /// `module:Env-v0` included.
     pub id: String,
+    /// Who runs the env: "cinder" (its own ports, bit for bit with Gymnasium 1.1.1) or
+    /// "gymnasium" (Gymnasium itself, in Python worker processes, one per copy).
+    pub backend: EnvBackend,
+    /// With `backend = "gymnasium"`: the Python interpreter that has gymnasium and the env's
+    /// packages, e.g. ".venv/bin/python" (relative to the working directory). Unset: `python3`
+    /// on the PATH.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub python: Option<std::path::PathBuf>,
+    /// With `backend = "gymnasium"`: seconds a worker may take to answer one request (a
+    /// reset, a step) before it is stopped and the run ends with an error. Making the env gets
+    /// at least 120 s (imports are slow on a busy machine).
+    pub python_timeout: f64,
     /// Env copies stepped as one batch.
     pub n_envs: usize,
     /// Threads stepping the copies (0 = all available cores). Training's evaluation copies,
@@ -60,14 +74,59 @@ pub struct EnvConfig {
 
 impl Default for EnvConfig {
     fn default() -> Self {
-        EnvConfig { id: "Pendulum-v1".into(), n_envs: 8, threads: 1, kwargs: Default::default() }
+        EnvConfig {
+            id: "Pendulum-v1".into(),
+            backend: EnvBackend::Cinder,
+            python: None,
+            python_timeout: 60.0,
+            n_envs: 8,
+            threads: 1,
+            kwargs: Default::default(),
+        }
     }
+}
+
+/// `env.backend`: who runs the env.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum EnvBackend {
+    /// cinder's own ports ([`crate::envs::REGISTRY`]).
+    #[default]
+    Cinder,
+    /// Gymnasium in Python worker processes ([`crate::envs::gymnasium`], the `gymnasium`
+    /// feature).
+    Gymnasium,
 }
 
 impl EnvConfig {
     /// `n` copies of the env, with its constructor arguments.
     pub fn make_copies(&self, n: usize) -> Result<Vec<Box<dyn crate::envs::Env>>, EnvError> {
-        crate::envs::make_many_with(&self.id, &self.kwargs, n)
+        match self.backend {
+            EnvBackend::Cinder => crate::envs::make_many_with(&self.id, &self.kwargs, n),
+            #[cfg(feature = "gymnasium")]
+            EnvBackend::Gymnasium => {
+                crate::envs::gymnasium::GymnasiumEnv::make_many(&self.gymnasium_source(), n)
+            }
+            #[cfg(not(feature = "gymnasium"))]
+            EnvBackend::Gymnasium => {
+                Err(EnvError::FeatureDisabled { id: self.id.clone(), feature: "gymnasium" })
+            }
+        }
+    }
+
+    /// What a Gymnasium worker runs, for `backend = "gymnasium"`.
+    #[cfg(feature = "gymnasium")]
+    pub fn gymnasium_source(&self) -> crate::envs::gymnasium::GymnasiumSource {
+        crate::envs::gymnasium::GymnasiumSource {
+            python: self.python.clone().unwrap_or_else(|| "python3".into()),
+            id: self.id.clone(),
+            kwargs: self.kwargs.clone(),
+            // A bad value is refused by validation; unchecked, it means no limit.
+            timeout: std::time::Duration::try_from_secs_f64(self.python_timeout)
+                .unwrap_or(std::time::Duration::MAX),
+        }
     }
 
     /// The number of stepping threads, with 0 resolved to the available cores.
@@ -185,6 +244,10 @@ impl Config {
     /// Checks that `env.id` names a built-in env ([`crate::envs::make_many`] builds it) and
     /// that the env takes `env.kwargs`.
     pub fn check_builtin_env(&self, source: &str) -> Result<(), ConfigError> {
+        if self.env.backend == EnvBackend::Gymnasium {
+            // Gymnasium checks its own ids and arguments, when the workers make the env.
+            return Ok(());
+        }
         let mut env = Checks::new(source, "env");
         // Every registered id: one whose cargo feature is off fails later, saying so.
         let ids: Vec<&str> = REGISTRY.iter().map(|entry| entry.id).collect();
@@ -220,6 +283,16 @@ impl Config {
 
         let mut env = Checks::new(source, "env");
         env.check(self.env.n_envs >= 1, "n_envs", self.env.n_envs, ">= 1");
+        let timeout = self.env.python_timeout;
+        env.check(timeout > 0.0 && timeout.is_finite(), "python_timeout", timeout, "> 0 seconds");
+        let bridged = self.env.backend == EnvBackend::Gymnasium;
+        let python = self.env.python.as_ref().map(|p| p.display().to_string());
+        env.check(
+            bridged || python.is_none(),
+            "python",
+            python.unwrap_or_default(),
+            "unset unless backend = \"gymnasium\"",
+        );
         env.finish(&mut errors, &mut ranges);
 
         let mut agent = Checks::new(source, "agent");

@@ -24,6 +24,10 @@
 //! Drawing states as frames ([`render`]) needs the `render` feature, on by default: each
 //! registry entry says how its env looks and which scene draws it.
 //!
+//! Any env Gymnasium can make, run in Python worker processes ([`gymnasium`]), needs the
+//! `gymnasium` feature, on by default. It adds no crate and needs no Python to build; only a
+//! run on such an env needs an interpreter with gymnasium installed.
+//!
 //! # Linking MuJoCo in a dependent crate
 //!
 //! cinder's own binaries find `libmujoco.so` through an rpath its build script embeds; an rpath
@@ -48,6 +52,8 @@ mod ant;
 #[cfg(feature = "mujoco")]
 mod ant_v5;
 mod classic_control;
+#[cfg(feature = "gymnasium")]
+pub mod gymnasium;
 #[cfg(feature = "mujoco")]
 mod half_cheetah;
 #[cfg(feature = "mujoco")]
@@ -254,6 +260,9 @@ pub enum EnvError {
     /// Copy `slot` of a VecEnv returned an observation of the wrong length or with a non-finite
     /// value, from `reset` (`step` 0) or from the `step`-th step of an episode.
     BadObservation { env_id: String, slot: usize, step: usize, detail: String },
+    /// A Gymnasium env's Python worker failed: the env raised an exception (its type, message
+    /// and innermost frame), the worker died, or it did not answer in time and was stopped.
+    Python { env_id: String, detail: String },
     /// [`make_many`] was given an id the [`REGISTRY`] does not hold.
     UnknownEnv { id: String, known: Vec<&'static str> },
     /// The env is registered but needs a cargo feature this build was compiled without.
@@ -289,6 +298,7 @@ impl fmt::Display for EnvError {
                 let at = if *step == 0 { "reset".into() } else { format!("episode step {step}") };
                 write!(f, "{env_id}, env copy {slot}, {at}: {detail}")
             }
+            EnvError::Python { env_id, detail } => write!(f, "{env_id}: {detail}"),
             EnvError::UnknownEnv { id, known } => {
                 write!(f, "unknown env {id:?} (known in this build: {})", known.join(", "))
             }
@@ -311,8 +321,9 @@ pub trait Env: Send {
     /// Sizes, bounds and time limit.
     fn spec(&self) -> &EnvSpec;
 
-    /// Starts an episode and returns its first observation.
-    fn reset(&mut self, seed: Option<u64>) -> Vec<f64>;
+    /// Starts an episode and returns its first observation. Built-in envs always succeed; an
+    /// env that runs elsewhere (a Gymnasium env in a Python worker) reports its failure.
+    fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f64>, EnvError>;
 
     /// Applies `action`, of the kind of the spec's [`ActionSpace`] (a Box action unclipped:
     /// the env clips or clamps as its definition says). Read it with

@@ -1104,7 +1104,7 @@ impl<T: MujocoTask> Env for MujocoEnv<T> {
         &self.spec
     }
 
-    fn reset(&mut self, seed: Option<u64>) -> Vec<f64> {
+    fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f64>, EnvError> {
         if let Some(seed) = seed {
             self.rng = ChaCha8Rng::seed_from_u64(seed);
         }
@@ -1113,7 +1113,7 @@ impl<T: MujocoTask> Env for MujocoEnv<T> {
         self.elapsed = 0;
         self.last_info = None;
         self.sim.set_qpos_qvel(&qpos, &qvel);
-        self.task.observe(&self.sim)
+        Ok(self.task.observe(&self.sim))
     }
 
     fn step(&mut self, action: Action<'_>) -> Result<Step, EnvError> {

@@ -113,14 +113,14 @@ impl Env for Pendulum {
         &self.spec
     }
 
-    fn reset(&mut self, seed: Option<u64>) -> Vec<f64> {
+    fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f64>, EnvError> {
         if let Some(seed) = seed {
             self.rng = ChaCha8Rng::seed_from_u64(seed);
         }
         self.th = self.rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
         self.thdot = self.rng.random_range(-1.0..1.0);
         self.elapsed = 0;
-        self.obs()
+        Ok(self.obs())
     }
 
     fn step(&mut self, action: Action<'_>) -> Result<Step, EnvError> {
@@ -196,7 +196,7 @@ mod tests {
     #[test]
     fn a_restored_snapshot_continues_bit_for_bit() {
         let mut env = Pendulum::new();
-        env.reset(Some(5));
+        env.reset(Some(5)).unwrap();
         let action = |t: usize| [((t as f64) * 0.7).sin() * 2.5];
         for t in 0..150 {
             env.step(Action::Box(&action(t))).unwrap();
@@ -213,7 +213,7 @@ mod tests {
             );
             assert_eq!(a, b, "step {t}");
             if a.truncated {
-                assert_eq!(env.reset(None), copy.reset(None));
+                assert_eq!(env.reset(None).unwrap(), copy.reset(None).unwrap());
             }
         }
         assert!(copy.restore(&serde_json::json!({"th": 1.0})).is_err());
@@ -222,7 +222,7 @@ mod tests {
     #[test]
     fn rejects_bad_actions() {
         let mut env = Pendulum::new();
-        env.reset(Some(0));
+        env.reset(Some(0)).unwrap();
         let message = |action| env.clone().step(action).unwrap_err().to_string();
         assert_eq!(
             message(Action::Box(&[f64::NAN])),

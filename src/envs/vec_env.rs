@@ -100,7 +100,7 @@ impl Slot {
     fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f64>, EnvError> {
         self.episode_return = 0.0;
         self.episode_length = 0;
-        let obs = self.env.reset(seed);
+        let obs = self.env.reset(seed)?;
         check_observation(self.env.spec(), self.index, 0, &obs)?;
         Ok(obs)
     }
@@ -623,14 +623,14 @@ mod tests {
         fn spec(&self) -> &EnvSpec {
             &self.spec
         }
-        fn reset(&mut self, seed: Option<u64>) -> Vec<f64> {
+        fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f64>, EnvError> {
             if seed.is_some() {
                 self.episode = 0;
             } else {
                 self.episode += 1;
             }
             self.t = 0;
-            self.obs()
+            Ok(self.obs())
         }
         fn step(&mut self, _action: Action<'_>) -> Result<Step, EnvError> {
             self.t += 1;
@@ -763,9 +763,9 @@ mod tests {
         fn spec(&self) -> &EnvSpec {
             &self.spec
         }
-        fn reset(&mut self, _seed: Option<u64>) -> Vec<f64> {
+        fn reset(&mut self, _seed: Option<u64>) -> Result<Vec<f64>, EnvError> {
             self.t = 0;
-            vec![0.0]
+            Ok(vec![0.0])
         }
         fn step(&mut self, action: Action<'_>) -> Result<Step, EnvError> {
             self.got = Some(self.spec.discrete_action(action)?);

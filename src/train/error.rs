@@ -15,8 +15,11 @@ use crate::run_dir::RunDirError;
 pub enum TrainError {
     /// The config does not fit the run (a value out of range, or buffers too large to fit).
     Config(ConfigError),
-    /// The environment failed.
+    /// The environment could not be built or started.
     Env(EnvError),
+    /// The environment failed during training (a Python env raised, its worker died), with
+    /// where the last good checkpoint is.
+    EnvFailed { error: EnvError, env_steps: u64, last_good: Option<PathBuf> },
     /// An update failed (e.g. NaN), with where the last good checkpoint is.
     Agent { error: AgentError, env_steps: u64, last_good: Option<PathBuf> },
     /// A checkpoint could not be written or read.
@@ -42,10 +45,11 @@ impl fmt::Display for TrainError {
             TrainError::Env(e) => write!(f, "environment error: {e}"),
             TrainError::Agent { error, env_steps, last_good } => {
                 write!(f, "{error} at env step {env_steps}")?;
-                match last_good {
-                    Some(dir) => write!(f, "; last good checkpoint: {}", dir.display()),
-                    None => write!(f, "; no checkpoint was written yet"),
-                }
+                write_last_good(f, last_good)
+            }
+            TrainError::EnvFailed { error, env_steps, last_good } => {
+                write!(f, "environment error at env step {env_steps}: {error}")?;
+                write_last_good(f, last_good)
             }
             TrainError::Checkpoint(e) => write!(f, "checkpoint: {e}"),
             TrainError::Io { what, source } => write!(f, "{what}: {source}"),
@@ -61,11 +65,18 @@ impl fmt::Display for TrainError {
     }
 }
 
+fn write_last_good(f: &mut fmt::Formatter<'_>, last_good: &Option<PathBuf>) -> fmt::Result {
+    match last_good {
+        Some(dir) => write!(f, "; last good checkpoint: {}", dir.display()),
+        None => write!(f, "; no checkpoint was written yet"),
+    }
+}
+
 impl std::error::Error for TrainError {
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
         match self {
             TrainError::Config(e) => Some(e),
-            TrainError::Env(e) => Some(e),
+            TrainError::Env(e) | TrainError::EnvFailed { error: e, .. } => Some(e),
             TrainError::Agent { error, .. } => Some(error),
             TrainError::Checkpoint(e) => Some(e),
             TrainError::Io { source, .. } => Some(source),
@@ -111,7 +122,7 @@ pub(super) fn io(what: &str) -> impl Fn(std::io::Error) -> TrainError + '_ {
     move |source| TrainError::Io { what: what.to_string(), source }
 }
 
-/// An env error, or a divergence where the policy (with finite but huge weights) produced a
+/// An env error during training, or a divergence where the policy (with finite but huge weights) produced a
 /// NaN action, which the env refused.
 pub(super) fn policy_failure(
     error: EnvError,
@@ -124,6 +135,6 @@ pub(super) fn policy_failure(
             env_steps,
             last_good: last_good.clone(),
         },
-        other => TrainError::Env(other),
+        error => TrainError::EnvFailed { error, env_steps, last_good: last_good.clone() },
     }
 }

@@ -9,6 +9,8 @@ mod cli;
 // It shares the stop-and-resume helpers of `resume`.
 #[cfg(feature = "mujoco")]
 mod discrete;
+#[cfg(feature = "gymnasium")]
+mod gymnasium;
 mod onnx;
 mod render;
 #[cfg(feature = "mujoco")]

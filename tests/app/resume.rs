@@ -220,17 +220,17 @@ fn snapshots_continue_bit_for_bit() {
         let mut rng = ChaCha8Rng::seed_from_u64(1);
         let mut actions =
             move || -> Vec<f64> { (0..act_dim).map(|_| rng.random_range(-1.0..1.0)).collect() };
-        env.reset(Some(4));
+        env.reset(Some(4)).unwrap();
         for _ in 0..150 {
             let step = env.step(Action::Box(&actions())).unwrap();
             if step.terminated || step.truncated {
-                env.reset(None);
+                env.reset(None).unwrap();
             }
         }
         // Through JSON text, as a checkpoint stores it.
         let text = serde_json::to_string(&env.snapshot().unwrap()).unwrap();
         let mut copy = make();
-        copy.reset(Some(99));
+        copy.reset(Some(99)).unwrap();
         copy.restore(&serde_json::from_str(&text).unwrap()).unwrap();
         assert_eq!(
             serde_json::to_string(&copy.snapshot().unwrap()).unwrap(),
@@ -247,15 +247,19 @@ fn snapshots_continue_bit_for_bit() {
             assert_eq!(a, b, "{id}: step {t} after the restore");
             assert_eq!(env.info(), copy.info(), "{id}");
             if a.terminated || a.truncated {
-                assert_eq!(env.reset(None), copy.reset(None), "{id}: reset after step {t}");
+                assert_eq!(
+                    env.reset(None).unwrap(),
+                    copy.reset(None).unwrap(),
+                    "{id}: reset after step {t}"
+                );
                 episodes += 1;
             }
             t += 1;
         }
         // Right after a reset, the info is the reset's, of the restored state.
-        env.reset(Some(7));
+        env.reset(Some(7)).unwrap();
         let mut copy = make();
-        copy.reset(Some(8));
+        copy.reset(Some(8)).unwrap();
         copy.restore(&env.snapshot().unwrap()).unwrap();
         assert_eq!(env.info(), copy.info(), "{id}: the reset info after a restore");
         assert!(

@@ -83,7 +83,7 @@ fn action(line: &Value) -> Owned {
 /// Replays one trace on `env` from its `init` state; panics at the first differing bit.
 fn replay(name: &str, lines: &[Value], env: &mut dyn Env) {
     let header = &lines[0];
-    env.reset(Some(0));
+    env.reset(Some(0)).unwrap();
     let obs0 = env.set_state(&f64s(&header["init"]["state"])).unwrap();
     assert_eq!(bits(&obs0), bits(&f64s(&header["obs0"])), "{name}: obs0 {obs0:?}");
     assert_eq!(lines.len(), header["n_steps"].as_u64().unwrap() as usize + 1, "{name}: lines");
@@ -138,10 +138,10 @@ fn snapshot_restore_and_set_state_continue_bit_for_bit() {
             ActionSpace::Discrete { n, .. } => Owned::Discrete((t % n) as i64),
             _ => Owned::Box(vec![((t as f64) * 0.7).sin() * 1.5]),
         };
-        env.reset(Some(5));
+        env.reset(Some(5)).unwrap();
         for t in 0..30 {
             if action(t).step(env.as_mut()).unwrap().terminated {
-                env.reset(None);
+                env.reset(None).unwrap();
             }
         }
         let text = serde_json::to_string(&env.snapshot().unwrap()).unwrap();
@@ -152,13 +152,17 @@ fn snapshot_restore_and_set_state_continue_bit_for_bit() {
                 (action(t).step(env.as_mut()).unwrap(), action(t).step(copy.as_mut()).unwrap());
             assert_eq!(a, b, "{id} step {t}");
             if a.terminated || a.truncated {
-                assert_eq!(env.reset(None), copy.reset(None), "{id}: the next reset");
+                assert_eq!(
+                    env.reset(None).unwrap(),
+                    copy.reset(None).unwrap(),
+                    "{id}: the next reset"
+                );
             }
         }
         assert!(copy.restore(&serde_json::json!({"elapsed": 1})).is_err(), "{id}");
         let state = env.state();
         let mut other = make_many(id, 1).unwrap().pop().unwrap();
-        other.reset(Some(9));
+        other.reset(Some(9)).unwrap();
         let obs = other.set_state(&state).unwrap();
         assert_eq!(other.state(), state, "{id}: state round trip");
         assert_eq!(obs.len(), env.spec().obs_dim, "{id}");
@@ -203,8 +207,9 @@ fn reset_distributions_are_gymnasiums() {
     let n = 20_000;
     for (id, components) in cases {
         let mut env = make_many(id, 1).unwrap().pop().unwrap();
-        env.reset(Some(123));
-        let states: Vec<Vec<f64>> = (0..n).map(|_| (env.reset(None), env.state()).1).collect();
+        env.reset(Some(123)).unwrap();
+        let states: Vec<Vec<f64>> =
+            (0..n).map(|_| (env.reset(None).unwrap(), env.state()).1).collect();
         for (i, component) in components.iter().enumerate() {
             let xs: Vec<f64> = states.iter().map(|s| s[i]).collect();
             match component {
@@ -212,13 +217,13 @@ fn reset_distributions_are_gymnasiums() {
                 None => assert!(xs.iter().all(|&x| x == 0.0), "{id}[{i}] is 0"),
             }
         }
-        let a = env.reset(Some(5));
-        assert_eq!(a, env.reset(Some(5)), "{id}: reseeding repeats");
-        assert_ne!(a, env.reset(Some(6)), "{id}");
+        let a = env.reset(Some(5)).unwrap();
+        assert_eq!(a, env.reset(Some(5)).unwrap(), "{id}: reseeding repeats");
+        assert_ne!(a, env.reset(Some(6)).unwrap(), "{id}");
     }
     // Acrobot's reset state is float32, as Gymnasium's `.astype(np.float32)`.
     let mut acrobot = Acrobot::new();
-    acrobot.reset(Some(1));
+    acrobot.reset(Some(1)).unwrap();
     assert!(acrobot.state().iter().all(|&x| x as f32 as f64 == x));
 }
 
@@ -226,7 +231,7 @@ fn reset_distributions_are_gymnasiums() {
 fn wrong_actions_are_env_errors() {
     for (id, n) in [("CartPole-v1", 2), ("Acrobot-v1", 3), ("MountainCar-v0", 3)] {
         let mut env = make_many(id, 1).unwrap().pop().unwrap();
-        env.reset(Some(0));
+        env.reset(Some(0)).unwrap();
         assert_eq!(env.spec().action_space, ActionSpace::Discrete { n, start: 0 }, "{id}");
         for value in [-1, n as i64, i64::MAX, i64::MIN] {
             let err = env.step(Action::Discrete(value)).unwrap_err();
@@ -266,8 +271,8 @@ fn wrong_actions_are_env_errors() {
 fn typed_envs_match_the_registry_and_the_time_limits_hold() {
     let mut typed = CartPole::new();
     let mut registered = make_many("CartPole-v1", 1).unwrap().pop().unwrap();
-    typed.reset(Some(3));
-    registered.reset(Some(3));
+    typed.reset(Some(3)).unwrap();
+    registered.reset(Some(3)).unwrap();
     for t in 0..10 {
         let a = Action::Discrete((t % 2) as i64);
         assert_eq!(typed.step(a).unwrap(), registered.step(a).unwrap());
@@ -287,7 +292,7 @@ fn typed_envs_match_the_registry_and_the_time_limits_hold() {
     ] {
         let mut env = make_many(id, 1).unwrap().pop().unwrap();
         assert_eq!(env.spec().max_episode_steps, limit, "{id}");
-        env.reset(Some(0));
+        env.reset(Some(0)).unwrap();
         let state = env.state();
         for t in 1..=limit {
             // Held at the reset state: no episode ends inside the MDP before the limit.

@@ -37,13 +37,13 @@ fn hopper_has_gymnasiums_spec_and_reset() {
     assert_eq!(spec.max_episode_steps, 1000);
     assert_eq!(Hopper::FRAME_SKIP, 4);
 
-    let obs = env.reset(Some(2));
+    let obs = env.reset(Some(2)).unwrap();
     let state = env.state();
     let init = [0.0, 1.25, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
     assert!(state.iter().zip(init).all(|(s, i)| (s - i).abs() < 5e-3), "{state:?}");
     assert_ne!(state[..], init[..], "the reset adds noise");
     assert_eq!(obs, state[1..], "obs = qpos[1..] ++ qvel (well inside the velocity clip)");
-    assert_eq!(env.reset(Some(2)), obs, "same seed, same reset");
+    assert_eq!(env.reset(Some(2)).unwrap(), obs, "same seed, same reset");
 }
 
 #[test]

@@ -190,7 +190,7 @@ pub fn replay<T: MujocoTask>(model: &MujocoModel<T>, trace: &Trace, start: Start
     let name = &trace.name;
     let init = &trace.header.init;
     let mut env = MujocoEnv::new(model);
-    env.reset(Some(trace.header.seed));
+    env.reset(Some(trace.header.seed)).unwrap();
     let obs0 = match start {
         Start::SimState => {
             env.set_sim_state(&init.qpos, &init.qvel, &init.qacc_warmstart, init.time).unwrap()
@@ -319,7 +319,7 @@ pub fn assert_reset_distribution(env: &mut dyn Env, init: &[f64], noise: &[Noise
     assert_eq!(init.len(), noise.len(), "{id}: one noise per state coordinate");
     let deviations: Vec<Vec<f64>> = (0..n as u64)
         .map(|seed| {
-            env.reset(Some(1000 + seed));
+            env.reset(Some(1000 + seed)).unwrap();
             let state = env.state();
             assert_eq!(state.len(), init.len(), "{id}: state length");
             state.iter().zip(init).map(|(s, i)| s - i).collect()

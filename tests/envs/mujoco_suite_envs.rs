@@ -74,11 +74,11 @@ fn check_spec<T: MujocoTask>(facts: Facts) {
     assert_eq!(env.sim().dt(), facts.timestep * facts.frame_skip as f64, "{}", T::ID);
     assert_eq!(facts.reset_noise.len(), nq + nv, "{}", T::ID);
     let mut env = make_many(T::ID, 1).unwrap().pop().unwrap();
-    assert_eq!(env.reset(Some(3)).len(), facts.obs_dim, "{}: the reset's obs", T::ID);
+    assert_eq!(env.reset(Some(3)).unwrap().len(), facts.obs_dim, "{}: the reset's obs", T::ID);
     let step = env.step(Action::Box(&vec![0.0; nu])).unwrap();
     assert_eq!(step.obs.len(), facts.obs_dim, "{}: a step's obs", T::ID);
-    let reset_again = env.reset(Some(3));
-    assert_eq!(env.reset(Some(3)), reset_again, "{}: same seed, same reset", T::ID);
+    let reset_again = env.reset(Some(3)).unwrap();
+    assert_eq!(env.reset(Some(3)).unwrap(), reset_again, "{}: same seed, same reset", T::ID);
 }
 
 fn check_resets<T: MujocoTask>(facts: Facts) {
@@ -478,7 +478,7 @@ mod pusher_v5 {
         let mut env = MujocoEnv::<PusherV5Task>::new(&model::<PusherV5Task>());
         let states: Vec<Vec<f64>> = (0..RESETS as u64)
             .map(|seed| {
-                env.reset(Some(1000 + seed));
+                env.reset(Some(1000 + seed)).unwrap();
                 env.state()
             })
             .collect();
@@ -531,7 +531,7 @@ fn walker2d_resets_as_gymnasium() {
 #[test]
 fn ant_rejects_bad_actions() {
     let mut env = MujocoEnv::<AntTask>::new(&model());
-    env.reset(Some(1));
+    env.reset(Some(1)).unwrap();
     let before = env.state();
     let err = env.step(Action::Box(&[0.0; 7])).unwrap_err().to_string();
     assert!(err.contains("takes 8 action values, got 7"), "{err}");

@@ -41,7 +41,7 @@ fn replays_every_gymnasium_trace_exactly() {
             serde_json::from_value(k.clone()).expect("Pendulum's kwargs")
         });
         let mut env = Pendulum::with_args(args);
-        env.reset(Some(0));
+        env.reset(Some(0)).unwrap();
         let init = &header["init"];
         let state = match init.get("state") {
             Some(state) => f64s(state),
@@ -90,9 +90,9 @@ fn reset_distribution_is_uniform_on_the_documented_box() {
     let n = 20_000;
     let mut th = Vec::with_capacity(n);
     let mut thdot = Vec::with_capacity(n);
-    env.reset(Some(123));
+    env.reset(Some(123)).unwrap();
     for _ in 0..n {
-        env.reset(None);
+        env.reset(None).unwrap();
         let s = env.state();
         th.push(s[0]);
         thdot.push(s[1]);
@@ -118,7 +118,7 @@ fn reset_distribution_is_uniform_on_the_documented_box() {
         assert!(chi2 < 33.7, "{name} chi2 {chi2}, bins {bins:?}");
     }
     // Reseeding repeats the stream; another seed does not.
-    let a = env.reset(Some(5));
-    assert_eq!(a, env.reset(Some(5)));
-    assert_ne!(a, env.reset(Some(6)));
+    let a = env.reset(Some(5)).unwrap();
+    assert_eq!(a, env.reset(Some(5)).unwrap());
+    assert_ne!(a, env.reset(Some(6)).unwrap());
 }

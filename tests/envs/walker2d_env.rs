@@ -55,7 +55,7 @@ fn walker2d_is_send() {
 #[test]
 fn walker2d_reset_draws_qpos_then_qvel_noise() {
     let mut env = Walker2d::new(&model());
-    let obs = env.reset(Some(7));
+    let obs = env.reset(Some(7)).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let noise: Vec<f64> = (0..18).map(|_| rng.random_range(-NOISE..NOISE)).collect();
     let qpos: Vec<f64> = INIT_QPOS.iter().zip(&noise[..9]).map(|(q, u)| q + u).collect();
@@ -65,8 +65,8 @@ fn walker2d_reset_draws_qpos_then_qvel_noise() {
     assert!(env.info().is_empty(), "Walker2d-v4's reset info is empty");
 
     // Same seed, same state; no seed continues the stream.
-    assert_eq!(env.reset(Some(7)), obs);
-    assert_ne!(env.reset(None), obs);
+    assert_eq!(env.reset(Some(7)).unwrap(), obs);
+    assert_ne!(env.reset(None).unwrap(), obs);
 }
 
 /// Over many resets, each of the 18 noise coordinates looks like U(-5e-3, 5e-3): in range,
@@ -75,10 +75,10 @@ fn walker2d_reset_draws_qpos_then_qvel_noise() {
 fn walker2d_reset_noise_is_uniform() {
     const N: usize = 4000;
     let mut env = Walker2d::new(&model());
-    env.reset(Some(123));
+    env.reset(Some(123)).unwrap();
     let samples: Vec<Vec<f64>> = (0..N)
         .map(|_| {
-            env.reset(None);
+            env.reset(None).unwrap();
             let state = env.state();
             let init = INIT_QPOS.iter().chain(&[0.0; 9]);
             state.iter().zip(init).map(|(s, i)| s - i).collect()
@@ -116,7 +116,7 @@ fn walker2d_reset_noise_is_uniform() {
 #[test]
 fn walker2d_rejects_non_finite_actions_before_mujoco() {
     let mut env = Walker2d::new(&model());
-    env.reset(Some(1));
+    env.reset(Some(1)).unwrap();
     let before = env.state();
     for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
         let mut action = [0.1; 6];
@@ -136,7 +136,7 @@ fn walker2d_rejects_non_finite_actions_before_mujoco() {
 #[test]
 fn walker2d_rejects_bad_states() {
     let mut env = Walker2d::new(&model());
-    env.reset(Some(1));
+    env.reset(Some(1)).unwrap();
     assert!(matches!(env.set_state(&[0.0; 17]), Err(EnvError::BadState(_))));
     let mut state = env.state();
     state[10] = f64::NAN;
@@ -169,7 +169,7 @@ fn walker2d_mujoco_warning_truncates_the_episode() {
     let subscriber =
         tracing_subscriber::fmt().with_writer(move || writer.clone()).with_ansi(false).finish();
     let mut env = Walker2d::new(&model());
-    env.reset(Some(3));
+    env.reset(Some(3)).unwrap();
     let mut state = env.state();
     state[9] = 1e12;
     env.set_state(&state).unwrap();
@@ -182,7 +182,7 @@ fn walker2d_mujoco_warning_truncates_the_episode() {
     assert!(log.contains("WARN mujoco"), "MuJoCo's own message is routed to tracing: {log}");
     assert!(log.contains("bad qvel"), "the env names the warning: {log}");
 
-    env.reset(None);
+    env.reset(None).unwrap();
     let step = env.step(Action::Box(&[0.0; 6])).unwrap();
     assert!(!step.truncated && !step.terminated, "the warning counters were cleared");
 }
@@ -193,7 +193,7 @@ fn walker2d_mujoco_warning_truncates_the_episode() {
 fn walker2d_truncates_at_the_1000th_step() {
     let mut env = Walker2d::new(&model());
     for _ in 0..2 {
-        env.reset(Some(0));
+        env.reset(Some(0)).unwrap();
         let start = env.state();
         for t in 1..=1000 {
             if t == 500 {

@@ -243,7 +243,7 @@ fn a_checkpoint_rebuilds_the_env_with_its_kwargs() {
     let policy = cinder::policy::Policy::load(&dir.join("last")).unwrap();
     assert_eq!(policy.spec().obs_dim, 18);
     let mut env = config.env.make_copies(1).unwrap().remove(0);
-    let obs = env.reset(Some(1));
+    let obs = env.reset(Some(1)).unwrap();
     assert_eq!(obs.len(), 18);
     let _ = std::fs::remove_dir_all(&dir);
 }

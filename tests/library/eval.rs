@@ -15,9 +15,9 @@ impl Env for Endless {
     fn spec(&self) -> &EnvSpec {
         &self.spec
     }
-    fn reset(&mut self, _seed: Option<u64>) -> Vec<f64> {
+    fn reset(&mut self, _seed: Option<u64>) -> Result<Vec<f64>, EnvError> {
         self.x = 0.0;
-        vec![self.x]
+        Ok(vec![self.x])
     }
     fn step(&mut self, action: Action<'_>) -> Result<Step, EnvError> {
         let action = self.spec.box_action(action)?;

@@ -55,12 +55,12 @@ impl Env for CueParity {
         &self.spec
     }
 
-    fn reset(&mut self, seed: Option<u64>) -> Vec<f64> {
+    fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f64>, EnvError> {
         if let Some(seed) = seed {
             self.rng = ChaCha8Rng::seed_from_u64(seed);
         }
         self.t = 0;
-        self.draw()
+        Ok(self.draw())
     }
 
     fn step(&mut self, action: Action<'_>) -> Result<Step, EnvError> {

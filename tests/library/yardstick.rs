@@ -18,7 +18,11 @@ fn every_stored_action_sequence_scores_its_stored_optimum() {
         for (i, episode) in set.per_episode.iter().enumerate() {
             let at = format!("{}, episode {i}", set.label);
             let mut env = Pendulum::new();
-            assert_eq!(env.reset(Some(derive_seed(set.seed, i as u64))), episode.start_obs, "{at}");
+            assert_eq!(
+                env.reset(Some(derive_seed(set.seed, i as u64))).unwrap(),
+                episode.start_obs,
+                "{at}"
+            );
             assert_eq!(env.state(), episode.start_state, "{at}");
             let mut env = Pendulum::new();
             assert_eq!(env.set_state(&episode.start_state).unwrap(), episode.start_obs, "{at}");

@@ -55,13 +55,13 @@ impl Env for Line {
         &self.spec
     }
 
-    fn reset(&mut self, seed: Option<u64>) -> Vec<f64> {
+    fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f64>, EnvError> {
         if let Some(seed) = seed {
             self.rng = seed;
         }
         self.x = self.uniform();
         self.steps = 0;
-        vec![self.x]
+        Ok(vec![self.x])
     }
 
     fn step(&mut self, action: Action<'_>) -> Result<Step, EnvError> {

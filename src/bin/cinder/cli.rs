@@ -452,7 +452,7 @@ fn run_export(args: ExportArgs) -> Result<(), String> {
     let ckpt = policy.checkpoint();
     // An env that gives action masks gets a graph that takes them.
     let mut env = ckpt.config.env.make_copies(1).map_err(|e| e.to_string())?;
-    env[0].reset(Some(0));
+    env[0].reset(Some(0)).map_err(|e| e.to_string())?;
     let options = ExportOptions { action_mask: env[0].action_mask().is_some() };
     let out = cinder::export::export_onnx(ckpt, policy.spec(), &args.output, options)
         .map_err(|e| e.to_string())?;

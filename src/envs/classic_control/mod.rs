@@ -166,13 +166,13 @@ impl<P: Physics> Env for ClassicEnv<P> {
         &self.spec
     }
 
-    fn reset(&mut self, seed: Option<u64>) -> Vec<f64> {
+    fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f64>, EnvError> {
         if let Some(seed) = seed {
             self.rng = ChaCha8Rng::seed_from_u64(seed);
         }
         self.physics = P::reset(&mut self.rng);
         self.elapsed = 0;
-        self.physics.obs()
+        Ok(self.physics.obs())
     }
 
     fn step(&mut self, action: Action<'_>) -> Result<Step, EnvError> {

@@ -175,8 +175,8 @@ fn bench_task<T: MujocoTask>(options: &EnvBenchOptions) -> Result<EnvBenchReport
     let rounds = options.rounds.max(1);
     let frame_skip = T::FRAME_SKIP;
 
-    let mut raw = RawStepper::new(&model, options.seed);
-    let mut env = EnvStepper::new(&model, options.seed);
+    let mut raw = RawStepper::new(&model, options.seed)?;
+    let mut env = EnvStepper::new(&model, options.seed)?;
     raw.run(WARMUP_STEPS)?;
     env.run(WARMUP_STEPS)?;
     let (mut raw_best, mut env_best) = (f64::INFINITY, f64::INFINITY);
@@ -234,12 +234,12 @@ struct RawStepper<T: MujocoTask> {
 }
 
 impl<T: MujocoTask> RawStepper<T> {
-    fn new(model: &MujocoModel<T>, seed: u64) -> Self {
+    fn new(model: &MujocoModel<T>, seed: u64) -> Result<Self, EnvError> {
         let mut shadow = MujocoEnv::new(model);
-        shadow.reset(Some(seed));
+        shadow.reset(Some(seed))?;
         let mut data = MjData::new(model.shared());
         load_state(&mut data, &shadow.state());
-        RawStepper { data, shadow, actions: ChaCha8Rng::seed_from_u64(seed) }
+        Ok(RawStepper { data, shadow, actions: ChaCha8Rng::seed_from_u64(seed) })
     }
 
     /// Wall time of `steps` × (set ctrl, frame skip × `mj_step`); the shadow env and episode
@@ -257,7 +257,7 @@ impl<T: MujocoTask> RawStepper<T> {
             elapsed += start.elapsed();
             let out = self.shadow.step(Action::Box(&action))?;
             if out.terminated || out.truncated {
-                self.shadow.reset(None);
+                self.shadow.reset(None)?;
                 load_state(&mut self.data, &self.shadow.state());
             }
         }
@@ -282,10 +282,10 @@ struct EnvStepper<T: MujocoTask> {
 }
 
 impl<T: MujocoTask> EnvStepper<T> {
-    fn new(model: &MujocoModel<T>, seed: u64) -> Self {
+    fn new(model: &MujocoModel<T>, seed: u64) -> Result<Self, EnvError> {
         let mut env = MujocoEnv::new(model);
-        env.reset(Some(seed));
-        EnvStepper { env, actions: ChaCha8Rng::seed_from_u64(seed) }
+        env.reset(Some(seed))?;
+        Ok(EnvStepper { env, actions: ChaCha8Rng::seed_from_u64(seed) })
     }
 
     /// Wall time of `steps` env steps; resets are not timed.
@@ -298,7 +298,7 @@ impl<T: MujocoTask> EnvStepper<T> {
             let out = self.env.step(Action::Box(&action))?;
             elapsed += start.elapsed();
             if out.terminated || out.truncated {
-                self.env.reset(None);
+                self.env.reset(None)?;
             }
         }
         Ok(elapsed)
