@@ -236,3 +236,77 @@ fn python_envs_cinder_cannot_drive_are_refused_in_one_line() {
     let err = stderr(&train(&path, &dir.join("run"), 1000, &[]));
     assert!(err.contains("cannot start the Python interpreter \"/no/python\""), "{err}");
 }
+
+/// A sweep of a Python env's runs, reported and plotted; a checkpoint of one rendered from the
+/// frames the env draws itself (one PNG per step and the reset, at Gymnasium's 600 × 400).
+#[test]
+fn a_python_envs_runs_sweep_report_plot_and_render() {
+    let dir = tmp("sweep");
+    let config = config(&dir, "CartPole-v1", "", "");
+    let sweep = dir.join("sweep");
+    let (config, sweep_dir) = (config.to_str().unwrap(), sweep.to_str().unwrap());
+    let out = cinder(&[
+        "sweep",
+        "--config",
+        config,
+        "--seeds",
+        "0-1",
+        "--total-steps",
+        "1024",
+        "--jobs",
+        "2",
+        "--out",
+        sweep_dir,
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let out = cinder(&["report", sweep_dir]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let report = String::from_utf8_lossy(&out.stdout);
+    assert!(report.contains("CartPole-v1") && report.contains("| 2 "), "{report}");
+    let plot = dir.join("curve.svg");
+    let out = cinder(&["plot", sweep_dir, "--out", plot.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+
+    let run = std::fs::read_dir(&sweep).unwrap().flatten().find(|e| e.path().is_dir()).unwrap();
+    let checkpoint = run.path().join("s0/last");
+    let frames = dir.join("frames/");
+    let args = ["render", "--checkpoint", checkpoint.to_str().unwrap(), "-o"];
+    let out = cinder(&[&args[..], &[frames.to_str().unwrap()]].concat());
+    assert!(out.status.success(), "{}", stderr(&out));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let length: usize = stdout
+        .lines()
+        .find_map(|l| l.trim().strip_prefix("returns: "))
+        .and_then(|r| r.parse::<f64>().ok())
+        .map(|r| r as usize)
+        .expect("one episode's return, its length for CartPole");
+    let mut pngs: Vec<PathBuf> =
+        std::fs::read_dir(&frames).unwrap().map(|e| e.unwrap().path()).collect();
+    pngs.sort();
+    assert_eq!(pngs.len(), length + 1, "{stdout}");
+    let decode = |path: &Path| {
+        let decoder =
+            png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+        let mut reader = decoder.read_info().unwrap();
+        let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+        let info = reader.next_frame(&mut buf).unwrap();
+        ((info.width, info.height), buf)
+    };
+    let (first, last) = (decode(&pngs[0]), decode(pngs.last().unwrap()));
+    assert_eq!(first.0, (600, 400));
+    assert_ne!(first.1, last.1, "the cart moved");
+
+    let out = cinder(&[
+        "render",
+        "--checkpoint",
+        checkpoint.to_str().unwrap(),
+        "--width",
+        "300",
+        "--height",
+        "200",
+        "-o",
+        dir.join("small/").to_str().unwrap(),
+    ]);
+    let err = stderr(&out);
+    assert!(err.contains("a Gymnasium env (CartPole-v1) draws its own frames"), "{err}");
+}

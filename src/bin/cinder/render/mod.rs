@@ -12,7 +12,7 @@ mod encode;
 mod palette;
 mod record;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{SyncSender, sync_channel};
@@ -23,7 +23,7 @@ use clap::Args;
 use crate::eval::{chosen_eval_seed, eval_line};
 use canvas::{Canvas, text_scale};
 use cinder::checkpoint::Checkpoint;
-use cinder::envs::EnvKwargs;
+use cinder::config::EnvBackend;
 use cinder::envs::render::{Frame, RenderEntry, Scene, SceneOptions, kwargs_frame_size};
 use encode::{FrameSink, Output};
 use record::Played;
@@ -105,25 +105,89 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
             opened[0].0.display()
         ));
     }
-    let look = env_look(&env_id)?;
-    let (kwargs_width, kwargs_height) = kwargs_frame_size(&kwargs);
-    let width = args.width.or(kwargs_width).unwrap_or(look.width);
-    let height = args.height.or(kwargs_height).unwrap_or(look.height);
-    let options = SceneOptions { width, height, fast: args.fast };
-    let mut scene = look.scene_with(&env_id, &options, &kwargs).map_err(|e| e.to_string())?;
     let seed = chosen_eval_seed(&opened[0].1.config, args.seed, args.episodes_of_run_seed);
-    let mut tiles = Vec::new();
-    for (dir, ckpt) in &opened {
-        let played = record::play(dir, ckpt, args.episodes, seed)?;
-        println!("{}", eval_line(dir, ckpt, &played.result, seed));
-        let returns: Vec<String> =
-            played.result.returns.iter().map(|r| format!("{r:.2}")).collect();
-        println!("  returns: {}", returns.join(", "));
-        tiles.push(Tile { label: dir.display().to_string(), played });
+    let config = &opened[0].1.config.env;
+    let (mut scene, scenes, options, default_fps, tiles) =
+        if config.backend == EnvBackend::Gymnasium {
+            let (scenes, options, fps, tiles) = filmed(&args, &opened, seed)?;
+            (scenes()?, scenes, options, fps, tiles)
+        } else {
+            let look = env_look(&env_id)?;
+            let (kwargs_width, kwargs_height) = kwargs_frame_size(&kwargs);
+            let width = args.width.or(kwargs_width).unwrap_or(look.width);
+            let height = args.height.or(kwargs_height).unwrap_or(look.height);
+            let options = SceneOptions { width, height, fast: args.fast };
+            // Made here first, so that a scene that cannot be made fails before any episode.
+            let scene = look.scene_with(&env_id, &options, &kwargs).map_err(|e| e.to_string())?;
+            let fps = scene.fps().unwrap_or(look.fps);
+            let scenes: SceneMaker = Box::new(move || {
+                look.scene_with(&env_id, &options, &kwargs).map_err(|e| e.to_string())
+            });
+            let mut tiles = Vec::new();
+            for (dir, ckpt) in &opened {
+                tiles.push(tile(dir, ckpt, record::play(dir, ckpt, args.episodes, seed)?, seed));
+            }
+            (scene, scenes, options, fps, tiles)
+        };
+    let movie = Movie { tiles: &tiles, scenes, options };
+    movie.write(scene.as_mut(), &output, args.fps.unwrap_or(default_fps))
+}
+
+/// Makes a scene of the env (one per drawing thread).
+type SceneMaker = Box<dyn Fn() -> Result<Box<dyn Scene>, String> + Sync>;
+
+/// Prints a checkpoint's returns, as `cinder eval` does, and makes its tile.
+fn tile(dir: &Path, ckpt: &Checkpoint, played: Played, seed: u64) -> Tile {
+    println!("{}", eval_line(dir, ckpt, &played.result, seed));
+    let returns: Vec<String> = played.result.returns.iter().map(|r| format!("{r:.2}")).collect();
+    println!("  returns: {}", returns.join(", "));
+    Tile { label: dir.display().to_string(), played }
+}
+
+/// A Gymnasium env draws itself: each step's `render()` is kept as it is played, and the
+/// scene shows the kept frames, at the env's own size and `render_fps` (30 if it has none).
+#[cfg(feature = "gymnasium")]
+fn filmed(
+    args: &RenderArgs,
+    opened: &[(&PathBuf, Checkpoint)],
+    seed: u64,
+) -> Result<(SceneMaker, SceneOptions, f64, Vec<Tile>), String> {
+    if args.width.is_some() || args.fast {
+        return Err(format!(
+            "--width, --height and --fast are for the envs cinder draws: a Gymnasium env ({}) \
+             draws its own frames, at the size its constructor arguments give",
+            opened[0].1.config.env.id
+        ));
     }
-    let movie = Movie { tiles: &tiles, env_id, kwargs, look, options };
-    let fps = args.fps.or(scene.fps()).unwrap_or(look.fps);
-    movie.write(scene.as_mut(), &output, fps)
+    let film = std::sync::Arc::new(record::Film::default());
+    let mut tiles = Vec::new();
+    let mut fps = None;
+    for (dir, ckpt) in opened {
+        let (played, env_fps) = record::play_filmed(dir, ckpt, args.episodes, seed, &film)?;
+        fps = fps.or(env_fps);
+        tiles.push(tile(dir, ckpt, played, seed));
+    }
+    let film = std::sync::Arc::try_unwrap(film).map_err(|_| "the env copies are still held")?;
+    let film = std::sync::Arc::new(film.into_frames());
+    let first = film.first().ok_or("the env gave no frame")?;
+    let options = SceneOptions { width: first.width, height: first.height, fast: false };
+    let scenes: SceneMaker = Box::new(move || {
+        Ok(Box::new(record::FilmScene::new(std::sync::Arc::clone(&film))) as Box<dyn Scene>)
+    });
+    Ok((scenes, options, fps.unwrap_or(30.0), tiles))
+}
+
+#[cfg(not(feature = "gymnasium"))]
+fn filmed(
+    _: &RenderArgs,
+    opened: &[(&PathBuf, Checkpoint)],
+    _: u64,
+) -> Result<(SceneMaker, SceneOptions, f64, Vec<Tile>), String> {
+    Err(cinder::envs::EnvError::FeatureDisabled {
+        id: opened[0].1.config.env.id.clone(),
+        feature: "gymnasium",
+    }
+    .to_string())
 }
 
 /// Threads that draw frames (software rendering: one per core, up to this many).
@@ -137,14 +201,11 @@ enum Stop {
     Failed(String),
 }
 
-/// Tiles drawn side by side, frame after frame, by scenes of `env_id`.
+/// Tiles drawn side by side, frame after frame, by scenes of one env.
 struct Movie<'a> {
     tiles: &'a [Tile],
-    env_id: String,
-    /// Its constructor arguments (a MuJoCo env's model and camera).
-    kwargs: EnvKwargs,
-    /// The env's registry entry for drawing.
-    look: RenderEntry,
+    /// A scene for each drawing thread.
+    scenes: SceneMaker,
     /// What each tile's scene draws.
     options: SceneOptions,
 }
@@ -281,9 +342,9 @@ impl Movie<'_> {
         lanes: usize,
         sender: SyncSender<Result<Frame, String>>,
     ) {
-        let mut scene = match self.look.scene_with(&self.env_id, &self.options, &self.kwargs) {
+        let mut scene = match (self.scenes)() {
             Ok(scene) => scene,
-            Err(e) => return drop(sender.send(Err(e.to_string()))),
+            Err(e) => return drop(sender.send(Err(e))),
         };
         for &(episode, k) in frames.iter().skip(lane).step_by(lanes) {
             let image = self.compose(scene.as_mut(), episode, k);
