@@ -105,6 +105,11 @@ impl GymnasiumEnv {
         Ok(envs.into_iter().map(|env| Box::new(env) as Box<dyn Env>).collect())
     }
 
+    /// One copy.
+    pub fn new(source: &GymnasiumSource) -> Result<GymnasiumEnv, EnvError> {
+        Ok(Self::start(source, 1, false)?.remove(0))
+    }
+
     /// One copy made with `render_mode = "rgb_array"`, whose [`GymnasiumEnv::frame`] draws it.
     pub fn for_frames(source: &GymnasiumSource) -> Result<GymnasiumEnv, EnvError> {
         Ok(Self::start(source, 1, true)?.remove(0))
@@ -148,6 +153,18 @@ impl GymnasiumEnv {
     /// The Python and Gymnasium versions the worker runs.
     pub fn versions(&self) -> &Versions {
         &self.versions
+    }
+
+    /// What `steps` steps of the env cost in Python alone, timed inside the worker: actions of
+    /// `action_space.sample()` drawn beforehand, resets not timed. The env is reset (seed 0)
+    /// first and left where the steps end.
+    pub fn time_own_steps(&mut self, steps: u64) -> Result<Duration, EnvError> {
+        let reply = self.worker.get_mut().call(b'B', &steps.to_le_bytes(), "timed steps")?;
+        let seconds = reply.get(..8).map(|b| f64::from_le_bytes(b.try_into().unwrap()));
+        seconds.map(Duration::from_secs_f64).ok_or_else(|| EnvError::Python {
+            env_id: self.spec.id.clone(),
+            detail: format!("the timed steps' reply has {} bytes", reply.len()),
+        })
     }
 
     /// The env's `render()` of its current state (a copy made by

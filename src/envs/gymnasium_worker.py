@@ -12,6 +12,7 @@ import os
 import pickle
 import struct
 import sys
+import time
 import traceback
 
 
@@ -54,9 +55,10 @@ def special_floats(obj):
 
 
 def describe_error(e):
-    """`Type: message (at file, line N, in function)`: the exception and its innermost frame."""
+    """`Type: message (at file, line N, in function)`: the exception and its innermost frame
+    outside this worker (none for the worker's own refusals)."""
     text = "".join(traceback.format_exception_only(type(e), e)).strip()
-    frames = traceback.extract_tb(e.__traceback__)
+    frames = [f for f in traceback.extract_tb(e.__traceback__) if f.filename != "<string>"]
     if frames:
         last = frames[-1]
         text += f" (at {last.filename}, line {last.lineno}, in {last.name})"
@@ -134,16 +136,46 @@ class Worker:
         if op == b"T":
             return self.floats(self.physical_state())
         if op == b"P":
-            return pickle.dumps(self.env)
+            return self.pickled()
         if op == b"L":
             self.env = pickle.loads(payload)
             return b""
+        if op == b"B":
+            return struct.pack("<d", self.time_steps(struct.unpack("<Q", payload)[0]))
         if op == b"F":
             frame = self.np.ascontiguousarray(self.env.render(), dtype=self.np.uint8)
             if frame.ndim != 3 or frame.shape[2] != 3:
                 raise ValueError(f"render() returned an array of shape {frame.shape}, not (H, W, 3)")
             return struct.pack("<II", frame.shape[0], frame.shape[1]) + frame.tobytes()
         raise ValueError(f"unknown request {op!r}")
+
+    def pickled(self):
+        """The whole env (wrappers, time limit, random stream) as pickle bytes, unless pickling
+        would lose its state: an EzPickle env (Box2D's, MuJoCo's) pickles only its constructor
+        arguments, and unpickles as a fresh env."""
+        unwrapped = self.env.unwrapped
+        if isinstance(unwrapped, self.gymnasium.utils.EzPickle):
+            raise TypeError(
+                f"{type(unwrapped).__name__} pickles as a fresh env made from its constructor "
+                "arguments (gymnasium.utils.EzPickle), not as its current state"
+            )
+        return pickle.dumps(self.env)
+
+    def time_steps(self, n):
+        """Seconds `n` steps of `action_space.sample()` actions (drawn first) take here, in
+        Python: the env's own cost, without cinder's. Resets are not timed."""
+        space = self.env.action_space
+        space.seed(0)
+        actions = [space.sample() for _ in range(n)]
+        self.env.reset(seed=0)
+        elapsed = 0.0
+        for action in actions:
+            start = time.perf_counter()
+            _, _, terminated, truncated, _ = self.env.step(action)
+            elapsed += time.perf_counter() - start
+            if terminated or truncated:
+                self.env.reset()
+        return elapsed
 
     def physical_state(self):
         """What Gymnasium's own envs hold as their state: MuJoCo's qpos and qvel, a classic

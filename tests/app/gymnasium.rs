@@ -9,7 +9,7 @@ use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
 use cinder::envs::gymnasium::{GymnasiumEnv, GymnasiumSource};
-use cinder::envs::{Action, EnvKwargs, make_many};
+use cinder::envs::{Action, Env, EnvKwargs, make_many};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -76,6 +76,36 @@ fn bridged_cartpole_and_pendulum_step_as_cinders_ports_bit_for_bit() {
         }
         assert!(steps > 100, "{id}: {steps} steps compared");
     }
+}
+
+/// LunarLander-v3 (Box2D, the pinned venv's) is made with its spaces, with and without
+/// `continuous`; its snapshot is refused, since it pickles as a fresh env.
+#[test]
+fn lunar_lander_is_made_and_refuses_snapshots_it_cannot_hold() {
+    let mut source = GymnasiumSource {
+        python: venv_python(),
+        id: "LunarLander-v3".into(),
+        kwargs: EnvKwargs::new(),
+        timeout: Duration::from_secs(60),
+    };
+    let mut env = GymnasiumEnv::new(&source).unwrap();
+    let spec = env.spec().clone();
+    assert_eq!((spec.obs_dim, spec.max_episode_steps), (8, 1000));
+    assert_eq!(spec.action_space, cinder::envs::ActionSpace::discrete(4));
+    env.reset(Some(3)).unwrap();
+    let e = env.snapshot().unwrap_err().to_string();
+    assert!(
+        e.starts_with(
+            "LunarLander-v3 (pickle: TypeError: LunarLander pickles as a fresh env made from its \
+             constructor arguments (gymnasium.utils.EzPickle), not as its current state) does \
+             not support snapshots"
+        ),
+        "{e}"
+    );
+    source.kwargs.insert("continuous".into(), toml::Value::Boolean(true));
+    let env = GymnasiumEnv::new(&source).unwrap();
+    let boxed = cinder::envs::ActionSpace::Box { low: vec![-1.0; 2], high: vec![1.0; 2] };
+    assert_eq!(env.spec().action_space, boxed);
 }
 
 /// `cinder` with the test envs importable (`module:Env-v0` ids).

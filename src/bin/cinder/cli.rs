@@ -89,6 +89,20 @@ enum BenchWhat {
         #[arg(long, value_name = "ID", default_value = "Walker2d-v4")]
         env: String,
     },
+    /// A Gymnasium env run in Python: its own step time, the same driven by cinder (the
+    /// bridge's overhead), and VecEnv throughput on 1 and 2 threads.
+    #[cfg(feature = "gymnasium")]
+    Gymnasium {
+        /// A config with `env.backend = "gymnasium"`.
+        #[arg(long, value_name = "FILE", default_value = "configs/ppo_lunarlander.toml")]
+        config: PathBuf,
+        /// Steps of each measurement.
+        #[arg(long, value_name = "N", default_value_t = 20_000)]
+        steps: u64,
+        /// Override a config value, as for `train` (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        overrides: Vec<String>,
+    },
     /// Policy inference and one PPO minibatch update, at Walker2d-v4's sizes.
     Learner {
         /// Repetitions of each measurement (the fastest is reported).
@@ -489,6 +503,10 @@ fn run_bench(args: BenchArgs) -> Result<(), String> {
             let options = crate::bench::EnvBenchOptions::default();
             let report = crate::bench::env_bench(&env, &options).map_err(|e| e.to_string())?;
             print!("{report}");
+        }
+        #[cfg(feature = "gymnasium")]
+        BenchWhat::Gymnasium { config, steps, overrides } => {
+            print!("{}", crate::bench::gymnasium_bench(&config, steps, &overrides)?)
         }
         BenchWhat::Learner { rounds } => {
             print!("{}", crate::bench::learner_bench(rounds).map_err(|e| e.to_string())?)
