@@ -48,7 +48,7 @@ pub fn reference_toml() -> String {
     let mut ranges = a2c.allowed_ranges();
     ranges.extend(probe.allowed_ranges());
     let ids: Vec<&str> = REGISTRY.iter().map(|entry| entry.id).collect();
-    ranges.push(("env.id".into(), format!("one of {} (or a user env's id)", ids.join(", "))));
+    ranges.push(("env.id".into(), format!("one of {} (or a user env's id; with backend = \"gymnasium\", any id gymnasium.make takes)", ids.join(", "))));
 
     let mut ppo_section =
         Section::of("agent", &PPOConfig::default(), "algo = \"ppo\": PPO-Clip with GAE");
