@@ -1,7 +1,17 @@
 //! Config parsing and validation: every shipped config loads and trains, and each kind of bad input is
 //! an error that names the file, the key, the value and what is allowed.
 
-use cinder::config::{AgentConfig, Config, ConfigError};
+use cinder::config::{AgentConfig, Config, ConfigError, EnvBackend};
+
+/// The pinned Python venv's python, for the configs run by Gymnasium in Python
+/// (`scripts/reference/venv.sh` makes it if needed).
+fn venv_python() -> std::path::PathBuf {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let script = root.join("scripts/reference/venv.sh");
+    let out = std::process::Command::new("bash").arg(script).output().unwrap();
+    assert!(out.status.success(), "the venv: {}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8(out.stdout).unwrap().trim().into()
+}
 
 const BASE: &str = r#"
 [env]
@@ -46,6 +56,10 @@ fn every_shipped_config_loads_and_trains_two_updates() {
     for path in &paths {
         let shown = path.display();
         let mut config = Config::load(path, &[]).unwrap_or_else(|e| panic!("{e}"));
+        let bridged = config.env.backend == EnvBackend::Gymnasium;
+        if bridged && cfg!(feature = "gymnasium") {
+            config.env.python = Some(venv_python());
+        }
         let per_update = (config.agent.n_steps() * config.env.n_envs) as u64;
         config.train.total_steps = 2 * per_update;
         config.eval.every = 0;
@@ -59,8 +73,14 @@ fn every_shipped_config_loads_and_trains_two_updates() {
         let result =
             cinder::train::train(&config, &cinder::train::TrainOptions::new(&dir), &mut []);
         let _ = std::fs::remove_dir_all(&dir);
-        // An env of a feature this build lacks (MuJoCo's, without `mujoco`) must say so.
-        if !cinder::envs::env_ids().contains(&config.env.id.as_str()) {
+        // An env of a feature this build lacks (MuJoCo's, without `mujoco`; Python's, without
+        // `gymnasium`) must say so.
+        if bridged && !cfg!(feature = "gymnasium") {
+            let e = result.err().unwrap_or_else(|| panic!("{shown} trained without gymnasium"));
+            assert!(e.to_string().contains("gymnasium"), "{shown}: {e}");
+            continue;
+        }
+        if !bridged && !cinder::envs::env_ids().contains(&config.env.id.as_str()) {
             if cfg!(feature = "mujoco") {
                 panic!("{shown}: {} is not built with every feature on", config.env.id);
             }
@@ -122,6 +142,12 @@ fn out_of_range_values_name_key_value_and_range() {
             "agent.clip_range = 1.5 is not allowed (allowed: (0, 1), or inf for no clipping)",
         ),
         ("eval.episodes=0", "eval.episodes = 0 is not allowed (allowed: >= 1)"),
+        (
+            "env.python=\"/usr/bin/python3\"",
+            "env.python = \"/usr/bin/python3\" is not allowed (allowed: unset unless backend = \"gymnasium\")",
+        ),
+        ("env.python_timeout=0", "env.python_timeout = 0.0 is not allowed (allowed: > 0 seconds)"),
+        ("env.backend=\"python\"", "unknown variant `python`, expected `cinder` or `gymnasium`"),
     ] {
         let e = err(BASE, &[set]);
         assert!(e.contains(want), "--set {set}: {e}");
@@ -246,6 +272,20 @@ fn a_checkpoint_rebuilds_the_env_with_its_kwargs() {
     let obs = env.reset(Some(1)).unwrap();
     assert_eq!(obs.len(), 18);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// With `backend = "gymnasium"`, any id is taken (Gymnasium checks it when the workers make
+/// the env) and a run's config.toml keeps the backend, the interpreter and the timeout.
+#[test]
+fn a_gymnasium_config_takes_any_id_and_round_trips() {
+    let text = "[env]\nid = \"my_envs:Grid-v0\"\nbackend = \"gymnasium\"\n\
+                python = \".venv/bin/python\"\npython_timeout = 5.0\n";
+    let config = Config::from_toml_str(text, "test.toml", &[]).unwrap();
+    assert_eq!(config.env.backend, EnvBackend::Gymnasium);
+    let again = Config::from_toml_str(&config.to_toml(), "again.toml", &[]).unwrap();
+    assert_eq!(again, config);
+    let builtin = Config::from_toml_str(BASE, "test.toml", &[]).unwrap();
+    assert_eq!((builtin.env.backend, builtin.env.python), (EnvBackend::Cinder, None));
 }
 
 #[test]
