@@ -486,46 +486,56 @@ impl Drop for Worker {
     }
 }
 
-/// Kills a worker whose request is not answered by its deadline. The deadline is an atomic the
-/// stepping thread sets and clears (no lock, no wake-up per step); the watchdog thread looks at
-/// it a few times a second.
+/// Kills a worker whose request goes unanswered for its timeout. The stepping thread arms it
+/// with an atomic (no lock, no wake-up per step); the watchdog thread looks a few times a
+/// second and counts the ticks one request stays armed. Counting its own ticks, not wall time,
+/// leaves a cinder stopped by SIGSTOP (Ctrl-Z) its workers when it continues.
 struct Watchdog {
-    epoch: Instant,
-    /// Nanoseconds after `epoch` by which the request in flight must be answered; 0: none.
-    deadline: Arc<AtomicU64>,
+    /// The request in flight (each gets the next number), 0 for none.
+    armed: Arc<AtomicU64>,
+    /// Ticks the request in flight may take.
+    limit: Arc<AtomicU64>,
     fired: Arc<AtomicBool>,
     stopped: Arc<AtomicBool>,
+    tick: Duration,
+    requests: u64,
 }
 
 impl Watchdog {
     fn start(child: Arc<Mutex<Child>>, timeout: Duration) -> Watchdog {
-        let epoch = Instant::now();
-        let deadline = Arc::new(AtomicU64::new(0));
+        let tick = (timeout / 20).clamp(Duration::from_millis(5), Duration::from_millis(250));
+        let armed = Arc::new(AtomicU64::new(0));
+        let limit = Arc::new(AtomicU64::new(u64::MAX));
         let fired = Arc::new(AtomicBool::new(false));
         let stopped = Arc::new(AtomicBool::new(false));
-        let tick = (timeout / 20).clamp(Duration::from_millis(5), Duration::from_millis(250));
-        let (d, f, s) = (Arc::clone(&deadline), Arc::clone(&fired), Arc::clone(&stopped));
+        let (a, l, f, s) =
+            (Arc::clone(&armed), Arc::clone(&limit), Arc::clone(&fired), Arc::clone(&stopped));
         std::thread::spawn(move || {
+            let (mut seen, mut ticks) = (0, 0);
             while !s.load(Ordering::Relaxed) {
                 std::thread::sleep(tick);
-                let due = d.load(Ordering::Acquire);
-                if due != 0 && epoch.elapsed().as_nanos() as u64 > due {
+                let request = a.load(Ordering::Acquire);
+                (seen, ticks) =
+                    if request != 0 && request == seen { (seen, ticks + 1) } else { (request, 1) };
+                if request != 0 && ticks > l.load(Ordering::Acquire) {
                     f.store(true, Ordering::Release);
                     let _ = child.lock().unwrap_or_else(PoisonError::into_inner).kill();
                     return;
                 }
             }
         });
-        Watchdog { epoch, deadline, fired, stopped }
+        Watchdog { armed, limit, fired, stopped, tick, requests: 0 }
     }
 
-    fn arm(&self, timeout: Duration) {
-        let due = (self.epoch.elapsed() + timeout).as_nanos() as u64;
-        self.deadline.store(due.max(1), Ordering::Release);
+    fn arm(&mut self, timeout: Duration) {
+        self.requests += 1;
+        let ticks = timeout.as_secs_f64() / self.tick.as_secs_f64();
+        self.limit.store(ticks.ceil().min(u64::MAX as f64) as u64, Ordering::Release);
+        self.armed.store(self.requests, Ordering::Release);
     }
 
     fn disarm(&self) {
-        self.deadline.store(0, Ordering::Release);
+        self.armed.store(0, Ordering::Release);
     }
 
     fn fired(&self) -> bool {

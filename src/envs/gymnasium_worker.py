@@ -10,6 +10,7 @@ error as text; the worker ends when its stdin closes.
 import json
 import os
 import pickle
+import signal
 import struct
 import sys
 import time
@@ -17,6 +18,10 @@ import traceback
 
 
 def main():
+    # Ctrl-C and SIGTERM reach the whole process group: cinder stops at its next update and
+    # still needs its envs then. A worker ends when cinder closes its stdin.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
     # The protocol owns the original stdin and stdout: what the env prints goes to stderr, and
     # nothing it reads can swallow a request.
     requests = os.fdopen(os.dup(0), "rb")
@@ -43,7 +48,7 @@ def main():
                 reply(b"K", json.dumps(worker.describe()).encode())
             else:
                 reply(b"K", worker.handle(op, payload))
-        except BaseException as e:  # KeyboardInterrupt too: cinder, not the env, decides to stop
+        except BaseException as e:  # SystemExit too: the env does not end the worker
             reply(b"E", describe_error(e).encode())
 
 
