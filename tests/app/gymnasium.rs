@@ -267,10 +267,10 @@ fn python_envs_cinder_cannot_drive_are_refused_in_one_line() {
     assert!(err.contains("cannot start the Python interpreter \"/no/python\""), "{err}");
 }
 
-/// A sweep of a Python env's runs, reported and plotted; a checkpoint of one rendered from the
-/// frames the env draws itself (one PNG per step and the reset, at Gymnasium's 600 × 400).
+/// A sweep of a Python env's runs, reported and plotted, a tuning study of it; a checkpoint of
+/// one rendered from the frames the env draws itself (one PNG per step and the reset, at Gymnasium's 600 × 400).
 #[test]
-fn a_python_envs_runs_sweep_report_plot_and_render() {
+fn a_python_envs_runs_sweep_report_plot_tune_and_render() {
     let dir = tmp("sweep");
     let config = config(&dir, "CartPole-v1", "", "");
     let sweep = dir.join("sweep");
@@ -296,6 +296,22 @@ fn a_python_envs_runs_sweep_report_plot_and_render() {
     let plot = dir.join("curve.svg");
     let out = cinder(&["plot", sweep_dir, "--out", plot.to_str().unwrap()]);
     assert!(out.status.success(), "{}", stderr(&out));
+    let study = dir.join("study");
+    let out = cinder(&[
+        "tune",
+        "--config",
+        config,
+        "--space",
+        "agent.lr=loguniform:1e-4:1e-2",
+        "--trials",
+        "2",
+        "--total-steps",
+        "1024",
+        "--out",
+        study.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("2 complete"));
 
     let run = std::fs::read_dir(&sweep).unwrap().flatten().find(|e| e.path().is_dir()).unwrap();
     let checkpoint = run.path().join("s0/last");
