@@ -65,6 +65,8 @@ pub struct GymnasiumEnv {
     worker: RefCell<Worker>,
     render_fps: Option<f64>,
     versions: Versions,
+    /// The step request sent ahead by [`Env::send_step`], whose reply `step` collects.
+    sent: Option<Vec<u8>>,
 }
 
 /// What the worker says about the env once it has made it.
@@ -140,7 +142,8 @@ impl GymnasiumEnv {
             })?;
             let spec = spec_of(&source.id, &description)?;
             let Description { render_fps, versions, .. } = description;
-            envs.push(GymnasiumEnv { spec, worker: RefCell::new(worker), render_fps, versions });
+            let worker = RefCell::new(worker);
+            envs.push(GymnasiumEnv { spec, worker, render_fps, versions, sent: None });
         }
         Ok(envs)
     }
@@ -191,6 +194,7 @@ impl Env for GymnasiumEnv {
     }
 
     fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f64>, EnvError> {
+        self.check_nothing_sent("reset")?;
         let mut request = [0u8; 9];
         if let Some(seed) = seed {
             request[0] = 1;
@@ -199,15 +203,27 @@ impl Env for GymnasiumEnv {
         Ok(floats(&self.worker.get_mut().call(b'R', &request, "reset")?))
     }
 
+    fn send_step(&mut self, action: Action<'_>) -> Result<(), EnvError> {
+        self.check_nothing_sent("send_step")?;
+        let request = self.step_request(action)?;
+        self.worker.get_mut().send(b'S', &request, "step", Duration::ZERO)?;
+        self.sent = Some(request);
+        Ok(())
+    }
+
     fn step(&mut self, action: Action<'_>) -> Result<Step, EnvError> {
-        self.spec.check_action(action)?;
-        let request: Vec<u8> = match action {
-            Action::Box(values) => values.iter().flat_map(|v| v.to_le_bytes()).collect(),
-            Action::Discrete(a) => a.to_le_bytes().to_vec(),
-            Action::MultiDiscrete(values) => values.iter().flat_map(|v| v.to_le_bytes()).collect(),
-        };
+        let request = self.step_request(action)?;
         let worker = self.worker.get_mut();
-        let reply = worker.call(b'S', &request, "step")?;
+        match self.sent.take() {
+            None => worker.send(b'S', &request, "step", Duration::ZERO)?,
+            Some(sent) if sent == request => {}
+            Some(_) => {
+                return Err(worker.fail(
+                    "step was called with another action than the one send_step sent ahead".into(),
+                ));
+            }
+        }
+        let reply = worker.receive("step")?.map_err(|raised| worker.raised(&raised, "step"))?;
         let Some((head, obs)) = reply.split_at_checked(10) else {
             return Err(worker.fail(format!("its step reply has {} bytes", reply.len())));
         };
@@ -258,6 +274,28 @@ impl Env for GymnasiumEnv {
         let pickled = snapshot.get("pickle").and_then(|v| v.as_str()).ok_or_else(bad)?;
         let bytes = unhex(pickled).ok_or_else(bad)?;
         self.worker.get_mut().call(b'L', &bytes, "pickle.loads").map(drop)
+    }
+}
+
+impl GymnasiumEnv {
+    /// The step request of `action`: its values as raw bytes.
+    fn step_request(&self, action: Action<'_>) -> Result<Vec<u8>, EnvError> {
+        self.spec.check_action(action)?;
+        Ok(match action {
+            Action::Box(values) => values.iter().flat_map(|v| v.to_le_bytes()).collect(),
+            Action::Discrete(a) => a.to_le_bytes().to_vec(),
+            Action::MultiDiscrete(values) => values.iter().flat_map(|v| v.to_le_bytes()).collect(),
+        })
+    }
+
+    /// Refuses a request while a step sent ahead is not collected.
+    fn check_nothing_sent(&mut self, what: &str) -> Result<(), EnvError> {
+        match self.sent {
+            None => Ok(()),
+            Some(_) => Err(self.worker.get_mut().fail(format!(
+                "{what} was called while a step sent ahead (send_step) was not collected"
+            ))),
+        }
     }
 }
 

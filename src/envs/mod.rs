@@ -331,6 +331,15 @@ pub trait Env: Send {
     /// [`EnvSpec::multi_discrete_action`], which refuse an action that does not fit.
     fn step(&mut self, action: Action<'_>) -> Result<Step, EnvError>;
 
+    /// Sends `action` ahead, without waiting for its step, for an env that steps in another
+    /// process (a Gymnasium env's worker): [`VecEnv`] sends every copy's action before it steps
+    /// any, so that the copies compute at once, and the [`Env::step`] with the same action that
+    /// follows collects the result. The default sends nothing: the step happens in `step`.
+    fn send_step(&mut self, action: Action<'_>) -> Result<(), EnvError> {
+        let _ = action;
+        Ok(())
+    }
+
     /// The actions allowed in the current state (after the last `reset` or `step`), for a
     /// Discrete or MultiDiscrete space: one entry per action of each component (Σ nvec),
     /// `true` = allowed. Masked actions get probability 0 in the policy. `None` (the default):

@@ -525,6 +525,10 @@ impl VecEnv {
             })?;
         }
 
+        for cell in self.cells.iter() {
+            let Cell { slot, action, .. } = &mut *lock(cell);
+            slot.env.send_step(action.as_action())?;
+        }
         match &self.pool {
             None => self.cells.iter().for_each(step_cell),
             Some(pool) => pool.run_batch(),

@@ -27,8 +27,9 @@ fn bits(values: &[f64]) -> Vec<u64> {
 
 /// Each episode starts the bridged env from `reset(seed)` and cinder's port from the state
 /// Gymnasium drew (the ports draw their own resets with another generator); then both take
-/// the same random actions, and every observation, reward, flag and state must be equal to
-/// the bit, to the episode's end (termination, or the time limit's truncation).
+/// the same random actions (every other one sent ahead with `send_step`, as a VecEnv does), and
+/// every observation, reward, flag and state must be equal to the bit, to the episode's end
+/// (termination, or the time limit's truncation).
 #[test]
 fn bridged_cartpole_and_pendulum_step_as_cinders_ports_bit_for_bit() {
     let python = venv_python();
@@ -59,6 +60,10 @@ fn bridged_cartpole_and_pendulum_step_as_cinders_ports_bit_for_bit() {
                 } else {
                     Action::Box(&values)
                 };
+                // Every other step is sent ahead first, as a VecEnv sends its copies' steps.
+                if t % 2 == 0 {
+                    bridged.send_step(action).unwrap();
+                }
                 let (a, b) = (bridged.step(action).unwrap(), port.step(action).unwrap());
                 let at = format!("{id} seed {seed} step {t}");
                 assert_eq!(bits(&a.obs), bits(&b.obs), "{at}: obs");
@@ -75,6 +80,16 @@ fn bridged_cartpole_and_pendulum_step_as_cinders_ports_bit_for_bit() {
             }
         }
         assert!(steps > 100, "{id}: {steps} steps compared");
+        // A step sent ahead must be collected by the step with its action.
+        bridged.reset(Some(0)).unwrap();
+        let (zero, one) = ([0.0], [1.0]);
+        let (a, b) = match id {
+            "CartPole-v1" => (Action::Discrete(0), Action::Discrete(1)),
+            _ => (Action::Box(&zero), Action::Box(&one)),
+        };
+        bridged.send_step(a).unwrap();
+        let e = bridged.step(b).unwrap_err().to_string();
+        assert!(e.contains("another action than the one send_step sent ahead"), "{e}");
     }
 }
 
