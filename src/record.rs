@@ -54,6 +54,10 @@ impl Env for Recorder {
         Ok(obs)
     }
 
+    fn send_step(&mut self, action: Action<'_>) -> Result<(), EnvError> {
+        self.env.send_step(action)
+    }
+
     fn step(&mut self, action: Action<'_>) -> Result<Step, EnvError> {
         let step = self.env.step(action)?;
         let state = self.env.state();
