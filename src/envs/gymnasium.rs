@@ -493,16 +493,23 @@ impl Worker {
 
     /// The exit status, once the process has ended (it closed its pipe, so it is ending).
     fn exit_status(&self) -> String {
-        let mut child = self.child.lock().unwrap_or_else(PoisonError::into_inner);
-        let start = Instant::now();
-        while start.elapsed() < Duration::from_secs(2) {
-            match child.try_wait() {
-                Ok(Some(status)) => return status.to_string(),
-                Ok(None) => std::thread::sleep(Duration::from_millis(5)),
-                Err(e) => return format!("status unknown: {e}"),
-            }
+        match wait_for_exit(&mut self.child.lock().unwrap_or_else(PoisonError::into_inner)) {
+            Ok(Some(status)) => status.to_string(),
+            Ok(None) => "still running, its output closed".into(),
+            Err(e) => format!("status unknown: {e}"),
         }
-        "still running, its output closed".into()
+    }
+}
+
+/// The child's exit status if it ends within 2 s; `None` if it is still running then.
+fn wait_for_exit(child: &mut Child) -> std::io::Result<Option<std::process::ExitStatus>> {
+    let start = Instant::now();
+    loop {
+        match child.try_wait()? {
+            Some(status) => return Ok(Some(status)),
+            None if start.elapsed() >= Duration::from_secs(2) => return Ok(None),
+            None => std::thread::sleep(Duration::from_millis(2)),
+        }
     }
 }
 
@@ -512,15 +519,10 @@ impl Drop for Worker {
         self.watchdog.stop();
         drop(self.requests.take());
         let mut child = self.child.lock().unwrap_or_else(PoisonError::into_inner);
-        let start = Instant::now();
-        while start.elapsed() < Duration::from_secs(2) {
-            if !matches!(child.try_wait(), Ok(None)) {
-                return;
-            }
-            std::thread::sleep(Duration::from_millis(2));
+        if matches!(wait_for_exit(&mut child), Ok(None)) {
+            let _ = child.kill();
+            let _ = child.wait();
         }
-        let _ = child.kill();
-        let _ = child.wait();
     }
 }
 

@@ -48,13 +48,7 @@ pub fn gymnasium_bench(
     steps: u64,
     overrides: &[String],
 ) -> Result<GymnasiumBenchReport, String> {
-    let config = Config::parse(
-        &std::fs::read_to_string(config_path)
-            .map_err(|e| format!("{}: {e}", config_path.display()))?,
-        &config_path.display().to_string(),
-        overrides,
-    )
-    .map_err(|e| e.to_string())?;
+    let config = Config::load(config_path, overrides).map_err(|e| e.to_string())?;
     if config.env.backend != EnvBackend::Gymnasium {
         return Err(format!("{}: env.backend is not \"gymnasium\"", config_path.display()));
     }
