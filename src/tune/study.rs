@@ -42,6 +42,8 @@ pub struct StudyOptions {
     /// A running trial without a heartbeat for this long has lost its worker (on another
     /// host: a dead process on this host is seen at once).
     pub stale_after: Duration,
+    /// How often a worker with nothing left to claim looks again while other trials run.
+    pub poll_every: Duration,
 }
 
 impl Default for StudyOptions {
@@ -52,6 +54,7 @@ impl Default for StudyOptions {
             stop: None,
             heartbeat_every: Duration::from_secs(10),
             stale_after: Duration::from_secs(60),
+            poll_every: Duration::from_secs(1),
         }
     }
 }
@@ -176,12 +179,27 @@ fn stopped(options: &StudyOptions) -> bool {
     options.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed))
 }
 
+/// Sleeps for `time`, or less if a stop is asked for.
+fn wait_while_not_stopped(options: &StudyOptions, time: Duration) {
+    let start = Instant::now();
+    while start.elapsed() < time && !stopped(options) {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
 /// One worker: claims and runs trials until there are none left or a stop is asked for.
 fn worker(ctx: &Ctx<'_>, name: &str) -> Result<(), TuneError> {
     while !stopped(ctx.options) {
         reap_lost_trials(ctx.storage, ctx.options.stale_after)?;
         let Some(number) = ctx.storage.claim_trial(ctx.options.n_trials, name, unix_now())? else {
-            break;
+            // Every trial is taken. While some still run elsewhere, wait: if their worker dies,
+            // the reap above frees their places and this worker runs the replacements; leaving
+            // now would leave the study short for good.
+            if ctx.storage.running()?.is_empty() {
+                break;
+            }
+            wait_while_not_stopped(ctx.options, ctx.options.poll_every);
+            continue;
         };
         set_active(ctx, number, true);
         let result = run_trial(ctx, number);

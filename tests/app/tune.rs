@@ -3,7 +3,8 @@
 //! intermediate values; `--status` prints them and writes the plots; `best.toml` loads as a
 //! config; the same command with more trials runs exactly the new ones; one worker samples and
 //! scores the same study twice; the median pruner cuts the steps trained; a second process
-//! joins with `--worker`; a worker killed with SIGKILL loses only its trial in flight, and a
+//! joins with `--worker`; a worker with nothing to claim waits for trials running elsewhere and
+//! replaces one whose worker dies; a worker killed with SIGKILL loses only its trial in flight, and a
 //! study stopped by SIGINT continues to its number of trials.
 
 use std::path::{Path, PathBuf};
@@ -215,6 +216,31 @@ fn a_second_process_joins_with_worker() {
     let text = status(&dir);
     assert!(text.contains("4 trials (study of 4): 4 complete"), "{text}");
     assert_eq!(processes_that_ran_trials(&dir), 2, "{text}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_worker_with_nothing_to_claim_waits_and_replaces_a_trial_lost_meanwhile() {
+    let dir = tmp("wait");
+    let out = run_tune(&dir, "2");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    // A third trial, claimed by a live process of this host (a `sleep`) that will die without
+    // finishing it: the study's last place is taken while the worker below starts.
+    let mut claimer = Command::new("sleep").arg("3").spawn().unwrap();
+    let host = std::fs::read_to_string("/proc/sys/kernel/hostname").unwrap();
+    let storage =
+        cinder::tune::open_storage(&dir.join("study.sqlite").display().to_string()).unwrap();
+    storage.set_target(3).unwrap();
+    let now = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap();
+    let ghost = format!("{}:{}:0", host.trim(), claimer.id());
+    assert_eq!(storage.claim_trial(3, &ghost, now.as_secs_f64()).unwrap(), Some(2));
+    let worker = spawn(&["tune".into(), "--worker".into(), dir.display().to_string()]);
+    claimer.wait().unwrap();
+    let out = worker.wait_with_output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = status(&dir);
+    assert!(text.contains("3 complete, 0 pruned, 1 failed (1 of them interrupted)"), "{text}");
+    assert!(text.contains("[interrupted: its worker is gone]"), "{text}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
