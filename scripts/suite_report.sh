@@ -5,20 +5,21 @@
 #
 #   scripts/suite_report.sh > /tmp/suite_tables.md
 #   scripts/suite_report.sh v5 > /tmp/suite_v5_tables.md   # the v5 envs (scripts/suite.sh v5)
+#   scripts/suite_report.sh best > /tmp/best_tables.md     # scripts/suite.sh best's runs in
+#                                                          # runs/best/, figures in docs/best/
 #   scripts/suite_report.sh hopper ant     # only these envs
 # First comes one table of every env given (a row per env), then each env's own.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# shellcheck source=scripts/suite_envs.sh
+source scripts/suite_envs.sh
 cinder="${CINDER:-target/release/cinder}"
+suite_args "$@"
 figs=docs/suite
+[ "$mode" != best ] || figs=docs/best
 mkdir -p "$figs"
-envs=("$@")
-[ ${#envs[@]} -gt 0 ] || envs=(invertedpendulum reacher inverteddoublependulum swimmer hopper \
-    halfcheetah ant humanoid)
-[ "${envs[*]}" != v5 ] || envs=(invertedpendulum_v5 reacher_v5 inverteddoublependulum_v5 \
-    swimmer_v5 hopper_v5 walker_v5 halfcheetah_v5 pusher_v5 ant_v5 humanoid_v5 humanoidstandup_v5)
 dirs=()
-for env in "${envs[@]}"; do [ -d "runs/suite/$env" ] && dirs+=("runs/suite/$env"); done
+for env in "${envs[@]}"; do [ -d "$runs/$env" ] && dirs+=("$runs/$env"); done
 if [ ${#dirs[@]} -gt 1 ]; then
     echo "### Every env"
     echo
@@ -31,9 +32,10 @@ if [ ${#dirs[@]} -gt 1 ]; then
     echo
 fi
 for env in "${envs[@]}"; do
-    dir="runs/suite/$env"
+    dir="$runs/$env"
+    config="$(config_of "$env")"
     [ -d "$dir" ] || { echo "_(runs missing: $dir)_"; echo; continue; }
-    id=$(sed -n 's/^id = "\(.*\)"/\1/p' "configs/ppo_$env.toml")
+    id=$(sed -n 's/^id = "\(.*\)"/\1/p' "$config")
     echo "### $id"
     echo
     echo '```'
@@ -43,10 +45,10 @@ for env in "${envs[@]}"; do
     "$cinder" report "$dir"
     echo
     for ext in svg png; do
-        "$cinder" plot "$dir" --out "$figs/$env.$ext" --title "$id: PPO, configs/ppo_$env.toml" \
+        "$cinder" plot "$dir" --out "$figs/$env.$ext" --title "$id: PPO, $config" \
             >/dev/null
     done
-    echo "![$id: PPO](suite/$env.svg)"
+    echo "![$id: PPO](${figs#docs/}/$env.svg)"
     echo
 done
 
@@ -57,7 +59,7 @@ echo
 echo "| env | runs | wall | env stepping | inference | updates | evaluation |"
 echo "|---|---:|---:|---:|---:|---:|---:|"
 for env in "${envs[@]}"; do
-    files=(runs/suite/"$env"/*/s*/summary.json)
+    files=("$runs/$env"/*/s*/summary.json)
     [ -f "${files[0]}" ] || continue
     awk -v env="$env" '
         /"env":/ { gsub(/[",]/, "", $2); id = $2 }
