@@ -4,8 +4,8 @@
 //! config; the same command with more trials runs exactly the new ones; one worker samples and
 //! scores the same study twice; the median pruner cuts the steps trained; a second process
 //! joins with `--worker`; a worker with nothing to claim waits for trials running elsewhere and
-//! replaces one whose worker dies; a worker killed with SIGKILL loses only its trial in flight, and a
-//! study stopped by SIGINT continues to its number of trials.
+//! replaces one whose worker dies; a worker killed with SIGKILL loses only its trial in flight,
+//! and a study stopped by SIGINT continues to its number of trials.
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
