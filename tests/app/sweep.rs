@@ -234,6 +234,13 @@ fn train(config: &str, dir: &Path, seed: &str, extra: &[&str]) {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
 }
 
+/// The last evaluation's mean return of the run in `dir`, from its eval.csv.
+fn final_return(dir: &Path) -> f64 {
+    let csv = std::fs::read_to_string(dir.join("eval.csv")).unwrap();
+    let column = csv.lines().next().unwrap().split(',').position(|c| c == "return_mean").unwrap();
+    csv.lines().last().unwrap().split(',').nth(column).unwrap().parse().unwrap()
+}
+
 #[test]
 fn report_groups_a_mixed_folder_and_names_what_it_skips() {
     let dir = tmp("mixed");
@@ -270,6 +277,42 @@ fn report_groups_a_mixed_folder_and_names_what_it_skips() {
     assert!(svg.contains("a2c · Pendulum-v1 (mean, band min–max of 2 seeds)"), "legend");
     assert!(svg.contains("ppo · Pendulum-v1 (mean, band min–max of 1 seed)"), "legend");
     assert!(svg.contains("environment steps"), "x axis label");
+
+    // Every other group against a baseline: rliable's probability of improvement, here from
+    // one PPO run's and two A2C runs' final evaluations (ties count half).
+    let (ppo_final, a2c_finals) = (
+        final_return(&dir.join("ppo-s0")),
+        [0, 1].map(|s| final_return(&dir.join(format!("a2c-s{s}")))),
+    );
+    let wins: f64 = a2c_finals
+        .iter()
+        .map(|&a| {
+            if ppo_final > a {
+                1.0
+            } else if ppo_final == a {
+                0.5
+            } else {
+                0.0
+            }
+        })
+        .sum();
+    let out = cinder(&["report", dir.to_str().unwrap(), "--baseline", "a2c · Pendulum-v1"]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(stdout.contains("| setting | seeds | P(setting > baseline) |"), "{stdout}");
+    let row = format!("| ppo · Pendulum-v1 | 1 | {:.2} [", wins / 2.0);
+    assert!(stdout.contains(&row), "{row} missing from\n{stdout}");
+    assert!(
+        !stdout.contains("| a2c · Pendulum-v1 | 2 | 0."),
+        "the baseline is not compared with itself"
+    );
+    let out = cinder(&["report", dir.to_str().unwrap(), "--baseline", "agent.gamma=0.5"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(
+        stderr.contains("--baseline agent.gamma=0.5: no run has these values; groups are"),
+        "{stderr}"
+    );
 
     // Damaged files: the run is skipped with the file, the line and the column or key at fault.
     let (a2c, ppo) = (dir.join("a2c-s1"), dir.join("ppo-s0"));

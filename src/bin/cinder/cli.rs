@@ -11,7 +11,7 @@ use clap::{Args, Parser, Subcommand};
 use crate::plot::{EVAL_RETURN, learning_curves, performance_profiles};
 use crate::report::{RunGroup, Skipped, common_target, find_runs, group_runs};
 use crate::signals::{INTERRUPTED_EXIT, stop_on_signals};
-use crate::statistics::{across_envs, compare, normalizations};
+use crate::statistics::{across_envs, against_baseline, compare, normalizations};
 use cinder::config::Config;
 use cinder::export::ExportOptions;
 use cinder::policy::Policy;
@@ -141,6 +141,10 @@ struct ReportArgs {
     /// group label as the table prints it, or `KEY=VALUE[,KEY=VALUE...]` selecting runs.
     #[arg(long, num_args = 2, value_names = ["A", "B"])]
     compare: Vec<String>,
+    /// For every other group, the probability that a run of it ends above a run of this one,
+    /// with its 95 % interval: a group label, or `KEY=VALUE[,KEY=VALUE...]` selecting runs.
+    #[arg(long, value_name = "B")]
+    baseline: Option<String>,
     #[command(flatten)]
     stats: StatsArgs,
 }
@@ -408,6 +412,9 @@ fn run_report(args: ReportArgs) -> Result<(), String> {
     }
     if let [a, b] = &args.compare[..] {
         print!("\n{}", compare(a, b, &groups, &boot)?);
+    }
+    if let Some(baseline) = &args.baseline {
+        print!("\n{}", against_baseline(baseline, &groups, &boot)?);
     }
     Ok(())
 }

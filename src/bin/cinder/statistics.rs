@@ -1,6 +1,7 @@
 //! The statistics of `cinder report` beyond a group's own row (`cinder::stats`, rliable's
-//! definitions): the probability that one setting improves on another (`--compare A B`), and
-//! normalised scores aggregated across envs, per algorithm. Scores are each run's final
+//! definitions): the probability that one setting improves on another (`--compare A B`) or
+//! that each improves on a baseline (`--baseline B`), and normalised scores aggregated across
+//! envs, per algorithm. Scores are each run's final
 //! evaluation return.
 
 use std::collections::BTreeMap;
@@ -21,25 +22,29 @@ fn bare(value: &str) -> &str {
 
 /// The runs `spec` names: a group's label exactly as `cinder report` prints it, or
 /// `KEY=VALUE[,KEY=VALUE...]` selecting every run with those config values.
-pub fn select<'a>(spec: &str, groups: &'a [RunGroup]) -> Result<Vec<&'a RunCurve>, String> {
+pub fn select<'a>(
+    spec: &str,
+    groups: &'a [RunGroup],
+    flag: &str,
+) -> Result<Vec<&'a RunCurve>, String> {
     if let Some(group) = groups.iter().find(|g| g.label == spec) {
         return Ok(group.runs.iter().collect());
     }
     let labels = || groups.iter().map(|g| format!("{:?}", g.label)).collect::<Vec<_>>().join(", ");
     if !spec.contains('=') {
-        return Err(format!("--compare {spec}: no group named {spec}; groups are {}", labels()));
+        return Err(format!("{flag} {spec}: no group named {spec}; groups are {}", labels()));
     }
     let pairs: Vec<(&str, &str)> = spec
         .split(',')
         .map(|p| p.split_once('=').map(|(k, v)| (k.trim(), v.trim())))
         .collect::<Option<_>>()
-        .ok_or_else(|| format!("--compare {spec}: expected a group label or KEY=VALUE,..."))?;
+        .ok_or_else(|| format!("{flag} {spec}: expected a group label or KEY=VALUE,..."))?;
     let matches = |r: &RunCurve| {
         pairs.iter().all(|(k, v)| r.config.get(*k).is_some_and(|have| bare(have) == bare(v)))
     };
     let runs: Vec<&RunCurve> = groups.iter().flat_map(|g| &g.runs).filter(|r| matches(r)).collect();
     if runs.is_empty() {
-        return Err(format!("--compare {spec}: no run has these values; groups are {}", labels()));
+        return Err(format!("{flag} {spec}: no run has these values; groups are {}", labels()));
     }
     Ok(runs)
 }
@@ -89,40 +94,110 @@ pub fn group_scores(
     Ok(matrix(&tasks).0)
 }
 
+/// The probability that a run of one side scores above a run of the other, per env both have
+/// runs on, averaged over those envs, with its interval and the sizes it was computed from.
+struct Improvement {
+    p: f64,
+    ci: Option<stats::Interval>,
+    x_runs: usize,
+    y_runs: usize,
+    envs: Vec<String>,
+    notes: Vec<String>,
+}
+
+impl Improvement {
+    /// `x` (named `a`) over `y` (named `b`); `what` names the comparison in the error when no
+    /// env has runs of both.
+    fn of(
+        (a, x): (&str, &[&RunCurve]),
+        (b, y): (&str, &[&RunCurve]),
+        boot: &Bootstrap,
+        what: &str,
+    ) -> Result<Self, String> {
+        let (x, y) = (finals_by_env(x), finals_by_env(y));
+        let common: Vec<&String> = x.keys().filter(|env| y.contains_key(*env)).collect();
+        if common.is_empty() {
+            let envs =
+                |m: &BTreeMap<String, Vec<f64>>| m.keys().cloned().collect::<Vec<_>>().join(", ");
+            return Err(format!(
+                "{what}: no env has runs of both ({a}: {}; {b}: {})",
+                envs(&x),
+                envs(&y)
+            ));
+        }
+        let side = |m: &BTreeMap<String, Vec<f64>>| {
+            matrix(&common.iter().map(|e| ((*e).clone(), m[*e].clone())).collect::<Vec<_>>())
+        };
+        let ((xs, x_note), (ys, y_note)) = (side(&x), side(&y));
+        let ci = (xs.len() > 1 || ys.len() > 1).then(|| boot.improvement_interval(&xs, &ys));
+        Ok(Improvement {
+            p: stats::probability_of_improvement(&xs, &ys),
+            ci,
+            x_runs: xs.len(),
+            y_runs: ys.len(),
+            envs: common.into_iter().cloned().collect(),
+            notes: [x_note.map(|n| format!("A {n}")), y_note.map(|n| format!("B {n}"))]
+                .into_iter()
+                .flatten()
+                .collect(),
+        })
+    }
+}
+
 /// `--compare A B`: the probability that a run of A scores above a run of B, per env both have
 /// runs on, averaged over those envs, with its interval.
 pub fn compare(a: &str, b: &str, groups: &[RunGroup], boot: &Bootstrap) -> Result<String, String> {
-    let (x, y) = (finals_by_env(&select(a, groups)?), finals_by_env(&select(b, groups)?));
-    let common: Vec<&String> = x.keys().filter(|env| y.contains_key(*env)).collect();
-    if common.is_empty() {
-        let envs =
-            |m: &BTreeMap<String, Vec<f64>>| m.keys().cloned().collect::<Vec<_>>().join(", ");
-        return Err(format!(
-            "--compare {a} {b}: no env has runs of both ({a}: {}; {b}: {})",
-            envs(&x),
-            envs(&y)
-        ));
-    }
-    let side = |m: &BTreeMap<String, Vec<f64>>| {
-        matrix(&common.iter().map(|e| ((*e).clone(), m[*e].clone())).collect::<Vec<_>>())
-    };
-    let ((xs, x_note), (ys, y_note)) = (side(&x), side(&y));
-    let p = stats::probability_of_improvement(&xs, &ys);
-    let ci = (xs.len() > 1 || ys.len() > 1).then(|| boot.improvement_interval(&xs, &ys));
-    let envs: Vec<&str> = common.iter().map(|e| e.as_str()).collect();
+    let (x, y) = (select(a, groups, "--compare")?, select(b, groups, "--compare")?);
+    let found = Improvement::of((a, &x), (b, &y), boot, &format!("--compare {a} {b}"))?;
     let mut out = format!(
         "P({a} > {b}) = {} (95 % CI, stratified bootstrap of {} reps, seed {}; {} of A, {} of B, \
          on {})\n",
-        with_interval(p, ci, 2),
+        with_interval(found.p, found.ci, 2),
         boot.reps,
         boot.seed,
-        seeds(xs.len()),
-        seeds(ys.len()),
-        envs.join(", ")
+        seeds(found.x_runs),
+        seeds(found.y_runs),
+        found.envs.join(", ")
     );
-    for note in
-        [x_note.map(|n| format!("A {n}")), y_note.map(|n| format!("B {n}"))].into_iter().flatten()
-    {
+    for note in found.notes {
+        let _ = writeln!(out, "{note}");
+    }
+    Ok(out)
+}
+
+/// `--baseline B`: per group other than B's runs, the probability that one of its runs scores
+/// above a run of B, with its interval (as `--compare GROUP B`), as a Markdown table.
+pub fn against_baseline(
+    baseline: &str,
+    groups: &[RunGroup],
+    boot: &Bootstrap,
+) -> Result<String, String> {
+    let y = select(baseline, groups, "--baseline")?;
+    let in_baseline = |r: &RunCurve| y.iter().any(|b| b.dir == r.dir);
+    let mut out = format!(
+        "Against the baseline {baseline} (final eval; 95 % CIs, stratified bootstrap of {} reps, \
+         seed {}):\n\n| setting | seeds | P(setting > baseline) |\n|---|---:|---:|\n",
+        boot.reps, boot.seed
+    );
+    let mut notes = Vec::new();
+    for group in groups.iter().filter(|g| !g.runs.iter().all(in_baseline)) {
+        let x: Vec<&RunCurve> = group.runs.iter().collect();
+        let what = format!("--baseline {baseline}");
+        match Improvement::of((&group.label, &x), (baseline, &y), boot, &what) {
+            Ok(found) => {
+                let _ = writeln!(
+                    out,
+                    "| {} | {} | {} |",
+                    group.label,
+                    found.x_runs,
+                    with_interval(found.p, found.ci, 2)
+                );
+                notes.extend(found.notes.into_iter().map(|n| format!("{}: {n}", group.label)));
+            }
+            Err(why) => notes.push(why),
+        }
+    }
+    for note in notes {
         let _ = writeln!(out, "{note}");
     }
     Ok(out)
