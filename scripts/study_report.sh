@@ -11,9 +11,9 @@ s=runs/study
 figs=docs/study
 mkdir -p "$figs"
 
-# The PPO Walker2d baseline (ε 0.2, no entropy bonus), seeds 0-2: the reference point of every
-# one-axis comparison, so that each point of a comparison has the same seeds.
-base3=("$s/ppo_walker/base/s0" "$s/ppo_walker/base/s1" "$s/ppo_walker/base/s2")
+# The PPO Walker2d baseline (ε 0.2, no entropy bonus), seeds 0-4: the reference point of every
+# one-axis comparison, whose every point has the same seeds.
+base=("$s"/ppo_walker/base/s*)
 
 # Per setting: the mean approximate KL and clip fraction over every update of its finished runs
 # (those with a summary.json), and the policy entropy at their end (mean over runs), from
@@ -41,16 +41,18 @@ diagnostics() {
 
 have() { for d in "$@"; do [ -e "$d" ] || { echo "_(runs missing: $d)_"; echo; return 1; }; done; }
 
-section() { # TITLE FIGURE_STEM PLOT_TITLE [report/plot args...]
-    local title="$1" stem="$2" plot_title="$3"
-    shift 3
+# A part's table (`cinder report`, with every setting's probability of improving on BASELINE,
+# a `--baseline` selector) and its figure.
+section() { # TITLE FIGURE_STEM PLOT_TITLE BASELINE [report/plot args...]
+    local title="$1" stem="$2" plot_title="$3" baseline="$4"
+    shift 4
     echo "### $title"
     echo
     echo '```'
-    echo "cinder report $*"
+    echo "cinder report $* --baseline $baseline"
     echo '```'
     echo
-    "$cinder" report "$@"
+    "$cinder" report "$@" --baseline "$baseline"
     echo
     for ext in svg png; do
         "$cinder" plot "$@" --out "$figs/$stem.$ext" --title "$plot_title" >/dev/null
@@ -61,47 +63,49 @@ section() { # TITLE FIGURE_STEM PLOT_TITLE [report/plot args...]
 
 if have $s/a2c_pendulum $s/ppo_pendulum; then
     section "A2C and PPO on Pendulum-v1" a2c_ppo_pendulum "Pendulum-v1: A2C and PPO, 5 seeds" \
-        $s/a2c_pendulum $s/ppo_pendulum
+        agent.algo=a2c $s/a2c_pendulum $s/ppo_pendulum
 fi
 if have $s/ppo_walker $s/a2c_walker; then
-    section "A2C and PPO on Walker2d-v4" a2c_ppo_walker "Walker2d-v4: A2C and PPO" \
-        $s/a2c_walker $s/ppo_walker
+    section "A2C and PPO on Walker2d-v4" a2c_ppo_walker "Walker2d-v4: A2C and PPO, 5 seeds" \
+        agent.algo=a2c $s/a2c_walker $s/ppo_walker
 fi
-if have $s/clip "${base3[@]}"; then
-    section "Clip range ε on Walker2d-v4" clip_range "Walker2d-v4: PPO clip range ε, 3 seeds" \
-        --group-by agent.clip_range $s/clip "${base3[@]}"
+if have $s/clip "${base[@]}"; then
+    section "Clip range ε on Walker2d-v4" clip_range "Walker2d-v4: PPO clip range ε, 5 seeds" \
+        agent.clip_range=0.2 --group-by agent.clip_range $s/clip "${base[@]}"
     echo '```'
     echo "scripts/study_report.sh (diagnostics: train.csv of the same runs)"
     echo '```'
     echo
     clip() { echo "$s/clip/agent.clip_range=$1"/s*; }
     # shellcheck disable=SC2046
-    diagnostics "ε 0.05" $(clip 0.05) -- "ε 0.1" $(clip 0.1) -- "ε 0.2" "${base3[@]}" -- \
+    diagnostics "ε 0.05" $(clip 0.05) -- "ε 0.1" $(clip 0.1) -- "ε 0.2" "${base[@]}" -- \
         "ε 0.3" $(clip 0.3) -- "ε 0.5" $(clip 0.5) -- "no clipping" $(clip inf) --
     # No clipping against ε = 0.2 alone: its return and its KL, which dwarfs every ε's.
-    inf_and_base=("$s/clip/agent.clip_range=inf" "${base3[@]}")
+    inf_and_base=("$s/clip/agent.clip_range=inf" "${base[@]}")
     for ext in svg png; do
         "$cinder" plot --group-by agent.clip_range "${inf_and_base[@]}" --out "$figs/no_clipping.$ext" \
-            --title "Walker2d-v4: PPO without clipping and with ε 0.2, 3 seeds" >/dev/null
+            --title "Walker2d-v4: PPO without clipping and with ε 0.2, 5 seeds" >/dev/null
         "$cinder" plot --group-by agent.clip_range "${inf_and_base[@]}" --metric approx_kl \
             --window 20 --out "$figs/no_clipping_kl.$ext" \
             --title "Walker2d-v4: approx KL per update, no clipping and ε 0.2" >/dev/null
     done
 fi
-if have $s/ent "${base3[@]}"; then
+if have $s/ent "${base[@]}"; then
     section "Entropy coefficient on Walker2d-v4" ent_coef \
-        "Walker2d-v4: PPO entropy coefficient, 3 seeds" --group-by agent.ent_coef $s/ent "${base3[@]}"
+        "Walker2d-v4: PPO entropy coefficient, 5 seeds" agent.ent_coef=0.0 \
+        --group-by agent.ent_coef $s/ent "${base[@]}"
     ent() { echo "$s/ent/agent.ent_coef=$1"/s*; }
     # shellcheck disable=SC2046
-    diagnostics "ent_coef 0" "${base3[@]}" -- "ent_coef 0.001" $(ent 0.001) -- \
+    diagnostics "ent_coef 0" "${base[@]}" -- "ent_coef 0.001" $(ent 0.001) -- \
         "ent_coef 0.01" $(ent 0.01) -- "ent_coef 0.05" $(ent 0.05) --
 fi
-if have $s/no_adv_norm $s/no_obs_norm "${base3[@]}"; then
+if have $s/no_adv_norm $s/no_obs_norm "${base[@]}"; then
     section "Advantage and observation normalisation off" normalisation \
-        "Walker2d-v4: PPO without advantage or observation normalisation, 3 seeds" \
-        $s/no_adv_norm $s/no_obs_norm "${base3[@]}"
+        "Walker2d-v4: PPO without advantage or observation normalisation, 5 seeds" \
+        agent.normalize_advantage=true,train.normalize_obs=true \
+        $s/no_adv_norm $s/no_obs_norm "${base[@]}"
 fi
-if have $s/lambda "${base3[@]}"; then
-    section "GAE λ on Walker2d-v4" gae_lambda "Walker2d-v4: PPO GAE λ, 3 seeds" \
-        --group-by agent.gae_lambda $s/lambda "${base3[@]}"
+if have $s/lambda "${base[@]}"; then
+    section "GAE λ on Walker2d-v4" gae_lambda "Walker2d-v4: PPO GAE λ, 5 seeds" \
+        agent.gae_lambda=0.95 --group-by agent.gae_lambda $s/lambda "${base[@]}"
 fi
