@@ -15,7 +15,7 @@ trap 'rm -rf "$tmp"' EXIT
 timed_sweep() { # JOBS OUT -> prints seconds
     local start end
     start=$(date +%s.%N)
-    "$cinder" sweep --config configs/ppo_pendulum.toml --grid agent.clip_range=0.1,0.2 \
+    "$cinder" sweep --config configs/ppo_pendulum_no_sde.toml --grid agent.clip_range=0.1,0.2 \
         --seeds 0-1 --total-steps "$steps" --set env.threads=1 --jobs "$1" --out "$2" >/dev/null 2>&1
     end=$(date +%s.%N)
     echo "$end - $start" | bc

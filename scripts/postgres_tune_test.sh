@@ -68,7 +68,7 @@ say "server on 127.0.0.1:$port"
 
 cp "$bin" "$work/cinder"
 cd "$work"
-study=(--config "$root/configs/ppo_pendulum.toml" --space agent.lr=loguniform:1e-4:3e-3
+study=(--config "$root/configs/ppo_pendulum_no_sde.toml" --space agent.lr=loguniform:1e-4:3e-3
     --space 'nn.actor_hidden=choice:[16],[32,32]' --set env.n_envs=2 --set env.threads=1
     --set agent.n_epochs=2 --set eval.every=1024 --set eval.episodes=2 --seeds 0
     --total-steps 8192 --jobs 1 --trials 6 --pruner none --out "$work/study" --storage "$url")

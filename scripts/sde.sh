@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # The gSDE results of docs/results.md, on 5 seeds each (`cinder sweep`, one run at a time):
-# configs/ppo_mountaincarcontinuous_sde.toml with gSDE and with it off (`nn.sde = false`),
-# rl-baselines3-zoo's gSDE setting for Pendulum-v1 (configs/ppo_pendulum_sde.toml), and
-# configs/ppo_pendulum.toml and configs/a2c_pendulum.toml against their `_tuned` versions (the
-# same with gSDE); each
-# `cinder report` table, the Pendulum runs' regret against optimal control on the fixed set
+# configs/ppo_mountaincarcontinuous.toml with gSDE and with it off (`nn.sde = false`),
+# rl-baselines3-zoo's gSDE setting for Pendulum-v1 (configs/ppo_pendulum_rlzoo.toml), and
+# configs/ppo_pendulum.toml and configs/a2c_pendulum.toml (gSDE) against the same without it
+# (configs/ppo_pendulum_no_sde.toml, configs/a2c_pendulum_no_sde.toml); each `cinder report`
+# table, the Pendulum runs' regret against optimal control on the fixed set
 # (data/pendulum_yardstick.json), and a learning-curve plot per env into docs/sde/.
 # Resumable: finished runs are kept.
 #
@@ -21,13 +21,13 @@ sweep() { # NAME CONFIG [--set ...]
     "$cinder" sweep --config "configs/$config.toml" --seeds "$seeds" --set env.threads=1 "$@" \
         --jobs 1 --out "$out/$name"
 }
-sweep mcc_sde ppo_mountaincarcontinuous_sde
-sweep mcc_no_sde ppo_mountaincarcontinuous_sde --set nn.sde=false
-sweep pendulum_sde ppo_pendulum_sde
-sweep pendulum_shipped ppo_pendulum
-sweep pendulum_tuned ppo_pendulum_tuned
-sweep a2c_pendulum a2c_pendulum
-sweep a2c_pendulum_tuned a2c_pendulum_tuned
+sweep mcc_sde ppo_mountaincarcontinuous
+sweep mcc_no_sde ppo_mountaincarcontinuous --set nn.sde=false
+sweep pendulum_sde ppo_pendulum_rlzoo
+sweep pendulum_shipped ppo_pendulum_no_sde
+sweep pendulum_tuned ppo_pendulum
+sweep a2c_pendulum a2c_pendulum_no_sde
+sweep a2c_pendulum_tuned a2c_pendulum
 for name in mcc_sde mcc_no_sde pendulum_sde pendulum_shipped pendulum_tuned a2c_pendulum \
     a2c_pendulum_tuned; do
     echo "## $name"

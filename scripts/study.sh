@@ -16,23 +16,23 @@ sweep() { "$cinder" sweep "${one_thread[@]}" "$@"; }
 part() {
     case "$1" in
     pendulum)
-        sweep --config configs/a2c_pendulum.toml --seeds 0-4 --out $out/a2c_pendulum
-        sweep --config configs/ppo_pendulum.toml --seeds 0-4 --out $out/ppo_pendulum ;;
-    base) sweep --config configs/ppo_walker.toml --seeds 0-4 --out $out/ppo_walker ;;
+        sweep --config configs/a2c_pendulum_no_sde.toml --seeds 0-4 --out $out/a2c_pendulum
+        sweep --config configs/ppo_pendulum_no_sde.toml --seeds 0-4 --out $out/ppo_pendulum ;;
+    base) sweep --config configs/ppo_walker_paper.toml --seeds 0-4 --out $out/ppo_walker ;;
     clip)
-        sweep --config configs/ppo_walker.toml --seeds 0-4 --out $out/clip \
+        sweep --config configs/ppo_walker_paper.toml --seeds 0-4 --out $out/clip \
             --grid agent.clip_range=0.05,0.1,0.3,0.5,inf ;;
     ent)
-        sweep --config configs/ppo_walker.toml --seeds 0-4 --out $out/ent \
+        sweep --config configs/ppo_walker_paper.toml --seeds 0-4 --out $out/ent \
             --grid agent.ent_coef=0.001,0.01,0.05 ;;
     a2c) sweep --config configs/a2c_walker.toml --seeds 0-4 --out $out/a2c_walker ;;
     ablations)
-        sweep --config configs/ppo_walker.toml --seeds 0-4 --out $out/no_adv_norm \
+        sweep --config configs/ppo_walker_paper.toml --seeds 0-4 --out $out/no_adv_norm \
             --set agent.normalize_advantage=false
-        sweep --config configs/ppo_walker.toml --seeds 0-4 --out $out/no_obs_norm \
+        sweep --config configs/ppo_walker_paper.toml --seeds 0-4 --out $out/no_obs_norm \
             --set train.normalize_obs=false ;;
     lambda)
-        sweep --config configs/ppo_walker.toml --seeds 0-4 --out $out/lambda \
+        sweep --config configs/ppo_walker_paper.toml --seeds 0-4 --out $out/lambda \
             --grid agent.gae_lambda=0.9,0.99,1.0 ;;
     *) echo "study.sh: unknown part '$1' (pendulum, base, clip, ent, a2c, ablations, lambda)" >&2
        exit 2 ;;

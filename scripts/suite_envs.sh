@@ -1,10 +1,10 @@
 # What scripts/suite.sh and scripts/suite_report.sh share: the suites' envs and the config each
 # env's runs use. Sourced, then `suite_args "$@"` sets `mode` (v4, v5 or best), `envs` and
 # `runs` (the folder holding one sweep folder per env).
-#   (no mode)  the v4 envs' configs, configs/ppo_<env>.toml (the PPO paper's setting), runs/suite
+#   (no mode)  the v4 envs with the PPO paper's setting: configs/ppo_<env>_paper.toml where the
+#              env's best config is another, else configs/ppo_<env>.toml; runs/suite
 #   v5         the v5 envs' configs, configs/ppo_<env>_v5.toml, runs/suite
-#   best       each v4 env's best config: configs/ppo_<env>_tuned.toml where there is one, else
-#              configs/ppo_<env>.toml, Walker2d-v4 included, runs/best
+#   best       each v4 env's best config, configs/ppo_<env>.toml, Walker2d-v4 included, runs/best
 v4_envs=(invertedpendulum reacher inverteddoublependulum swimmer hopper halfcheetah ant humanoid)
 v5_envs=(invertedpendulum_v5 reacher_v5 inverteddoublependulum_v5 swimmer_v5 hopper_v5 walker_v5
     halfcheetah_v5 pusher_v5 ant_v5 humanoid_v5 humanoidstandup_v5)
@@ -27,8 +27,8 @@ suite_args() {
 
 # config_of ENV: the config ENV's runs use.
 config_of() {
-    if [ "$mode" = best ] && [ -f "configs/ppo_$1_tuned.toml" ]; then
-        echo "configs/ppo_$1_tuned.toml"
+    if [ "$mode" = v4 ] && [ -f "configs/ppo_$1_paper.toml" ]; then
+        echo "configs/ppo_$1_paper.toml"
     else
         echo "configs/ppo_$1.toml"
     fi

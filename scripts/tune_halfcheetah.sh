@@ -2,8 +2,8 @@
 # The tuning study of docs/results.md: PPO on HalfCheetah-v4, 40 trials of 200k env steps
 # (seed 0, 2 at a time, median pruning) over eleven keys with rl-zoo's ranges
 # (rl-baselines3-zoo, hyperparams_opt.py, sample_ppo_params), then the best trial's config
-# and the shipped configs/ppo_halfcheetah.toml each trained for 1M steps on 5 fresh seeds
-# (100-104), then their report with IQM intervals and the probability of improvement, and the
+# and the PPO paper's setting (configs/ppo_halfcheetah_paper.toml) each trained for 1M steps
+# on 5 fresh seeds (100-104), then their report with IQM intervals and the probability of improvement, and the
 # study's plots copied into docs/tune/. Resumable: run it again after an interruption (the
 # study continues to its 40 trials; finished validation runs are kept).
 #
@@ -12,7 +12,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 cinder="${CINDER:-target/release/cinder}"
 out=runs/tune-halfcheetah
-"$cinder" tune --config configs/ppo_halfcheetah.toml \
+"$cinder" tune --config configs/ppo_halfcheetah_paper.toml \
     --space agent.lr=loguniform:1e-5:1e-3 \
     --space agent.n_steps=choice:512,1024,2048 \
     --space agent.n_epochs=choice:5,10,20 \
@@ -31,7 +31,7 @@ out=runs/tune-halfcheetah
 # shipped one, with the shipped evaluation (every 50k steps, 20 episodes).
 "$cinder" sweep --config "$out/best.toml" --total-steps 1000000 \
     --set eval.every=50000 --set eval.episodes=20 --seeds 100-104 --jobs 2 --out "$out/validate/tuned"
-"$cinder" sweep --config configs/ppo_halfcheetah.toml --seeds 100-104 --jobs 2 \
+"$cinder" sweep --config configs/ppo_halfcheetah_paper.toml --seeds 100-104 --jobs 2 \
     --out "$out/validate/shipped"
 "$cinder" report "$out/validate" --group-by agent.n_steps \
     --compare agent.n_steps=512 agent.n_steps=2048

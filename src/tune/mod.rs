@@ -11,13 +11,13 @@
 //! use std::path::Path;
 //! use cinder::tune::{Objective, Pruner, StudyOptions, StudySettings, open_storage, run_study, space};
 //!
-//! let base = std::fs::read_to_string("configs/ppo_pendulum.toml")?;
+//! let base = std::fs::read_to_string("configs/ppo_pendulum_no_sde.toml")?;
 //! let args = ["agent.lr=loguniform:1e-4:3e-3".to_string()];
 //! let space = space::parse_space(&args, &[])?;
-//! space::validate_space(&base, "configs/ppo_pendulum.toml", &[], &space)?;
+//! space::validate_space(&base, "configs/ppo_pendulum_no_sde.toml", &[], &space)?;
 //! let settings = StudySettings {
 //!     cinder_version: env!("CARGO_PKG_VERSION").into(),
-//!     base_config_path: "configs/ppo_pendulum.toml".into(),
+//!     base_config_path: "configs/ppo_pendulum_no_sde.toml".into(),
 //!     base_config: base,
 //!     space,
 //!     seeds: vec![0, 1],

@@ -12,8 +12,8 @@ fn tmp(name: &str) -> PathBuf {
     super::fresh_tmp("cli", name)
 }
 
-const CONFIG: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/a2c_pendulum.toml");
-const PPO_CONFIG: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/ppo_pendulum.toml");
+const CONFIG: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/a2c_pendulum_no_sde.toml");
+const PPO_CONFIG: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/ppo_pendulum_no_sde.toml");
 
 /// A short A2C run with two milestones; returns its directory.
 fn short_run(name: &str, seed: &str) -> PathBuf {

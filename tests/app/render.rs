@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::OnceLock;
 
-const CONFIG: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/ppo_pendulum.toml");
+const CONFIG: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/ppo_pendulum_no_sde.toml");
 /// Pendulum-v1's time limit: an episode is a reset frame and 200 steps.
 const FRAMES: usize = 201;
 /// Gymnasium's rod colour.

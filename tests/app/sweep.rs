@@ -15,8 +15,8 @@ fn tmp(name: &str) -> PathBuf {
     super::fresh_tmp("sweep", name)
 }
 
-const A2C: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/a2c_pendulum.toml");
-const PPO: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/ppo_pendulum.toml");
+const A2C: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/a2c_pendulum_no_sde.toml");
+const PPO: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/ppo_pendulum_no_sde.toml");
 
 /// The sweep every test runs: `--config`, grid, seeds, steps and settings, then `--out DIR`.
 fn sweep_args(out: &Path) -> Vec<String> {

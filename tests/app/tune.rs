@@ -17,7 +17,7 @@ fn tmp(name: &str) -> PathBuf {
     super::fresh_tmp("tune", name)
 }
 
-const PPO: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/ppo_pendulum.toml");
+const PPO: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/ppo_pendulum_no_sde.toml");
 
 /// The study: two searched keys, small runs (2 envs × 256 steps, an evaluation every 1024).
 fn tune_args(out: &Path, trials: &str) -> Vec<String> {

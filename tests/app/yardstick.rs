@@ -7,7 +7,7 @@ use std::process::Output;
 
 use super::cinder;
 
-const CONFIG: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/ppo_pendulum.toml");
+const CONFIG: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/ppo_pendulum_no_sde.toml");
 const YARDSTICK: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/pendulum_yardstick.json");
 
 fn tmp(name: &str) -> PathBuf {

@@ -37,14 +37,14 @@ fn best_return(file: &str, steps: u64, bound: f64) -> (f64, Option<u64>) {
 // Measured on 2026-12-18: best -135.3, first evaluation at or above -300 at 40 960 steps.
 #[test]
 fn ppo_learns_pendulum_to_minus_300_in_100k_steps() {
-    let (best, first) = best_return("ppo_pendulum.toml", 100_000, -300.0);
+    let (best, first) = best_return("ppo_pendulum_no_sde.toml", 100_000, -300.0);
     assert!(first.is_some(), "PPO Pendulum-v1 seed 0: best return {best:.1} in 100k steps");
 }
 
 // Measured on 2026-12-18: best -146.6, first evaluation at or above -400 at 100 032 steps.
 #[test]
 fn a2c_learns_pendulum_to_minus_400_in_200k_steps() {
-    let (best, first) = best_return("a2c_pendulum.toml", 200_000, -400.0);
+    let (best, first) = best_return("a2c_pendulum_no_sde.toml", 200_000, -400.0);
     assert!(first.is_some(), "A2C Pendulum-v1 seed 0: best return {best:.1} in 200k steps");
 }
 
