@@ -39,6 +39,24 @@ pub struct Rollout {
     pub final_values: Vec<f32>,
     /// `[N]` V(s_T) of the observations after the last step.
     pub last_values: Vec<f32>,
+    /// `[k, obs_dim]` the true final observations, as the policy saw them, of the `k` steps
+    /// marked `truncated`, in step order: what `final_values` was computed from.
+    pub final_obs: Vec<f32>,
+    /// `[N, obs_dim]` the observations after the last step, as the policy saw them: what
+    /// `last_values` was computed from.
+    pub last_obs: Vec<f32>,
+}
+
+/// A rollout's state values under some critic, in the layout of [`Rollout::values`],
+/// [`Rollout::final_values`] and [`Rollout::last_values`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct RolloutValues {
+    /// V(s_t), `[T, N]`.
+    pub values: Vec<f32>,
+    /// V(true final observation) where `truncated`, else 0.
+    pub final_values: Vec<f32>,
+    /// `[N]` V(s_T).
+    pub last_values: Vec<f32>,
 }
 
 impl Rollout {
@@ -93,6 +111,33 @@ impl Rollout {
             truncated: &self.truncated,
             final_values: &self.final_values,
             last_values: &self.last_values,
+        }
+    }
+
+    /// The values of this rollout's observations under `critic` (V of policy observations
+    /// `[n, obs_dim]`), e.g. the critic as an update has changed it.
+    pub fn values_under(&self, mut critic: impl FnMut(&[f32]) -> Vec<f32>) -> RolloutValues {
+        let mut final_values = vec![0.0; self.len()];
+        if !self.final_obs.is_empty() {
+            let rows = (0..self.len()).filter(|&k| self.truncated[k]);
+            for (k, v) in rows.zip(critic(&self.final_obs)) {
+                final_values[k] = v;
+            }
+        }
+        RolloutValues {
+            values: critic(&self.obs),
+            final_values,
+            last_values: critic(&self.last_obs),
+        }
+    }
+
+    /// The rollout's rewards and flags with `values` in place of its own, as GAE reads them.
+    pub fn gae_input_with<'a>(&'a self, values: &'a RolloutValues) -> GaeInput<'a> {
+        GaeInput {
+            values: &values.values,
+            final_values: &values.final_values,
+            last_values: &values.last_values,
+            ..self.gae_input()
         }
     }
 }

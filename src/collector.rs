@@ -172,10 +172,12 @@ impl Collector {
                         step.final_obs[i].clone().expect("an ended episode has a final obs")
                     })
                     .collect();
-                let values = agent.values(&self.policy_obs(&finals));
+                let finals = self.policy_obs(&finals);
+                let values = agent.values(&finals);
                 for (&i, v) in truncated.iter().zip(values) {
                     final_values[i] = v;
                 }
+                r.final_obs.extend(finals);
             }
 
             let rewards = match &mut self.reward_scaler {
@@ -202,7 +204,8 @@ impl Collector {
             self.masks = step.masks;
             self.update_obs_stats();
         }
-        r.last_values = agent.values(&self.policy_obs(&self.obs));
+        r.last_obs = self.policy_obs(&self.obs);
+        r.last_values = agent.values(&r.last_obs);
         self.timing.env += env_time;
         self.timing.policy += started.elapsed() - env_time;
         Ok((r, episodes))

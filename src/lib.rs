@@ -106,7 +106,7 @@ mod checks;
 mod memory;
 
 pub use agents::{A2CAgent, A2CConfig, Agent, AgentConfig, AgentError, PPOAgent, PPOConfig};
-pub use buffer::Rollout;
+pub use buffer::{Rollout, RolloutValues};
 pub use checkpoint::{Checkpoint, CheckpointError};
 pub use config::{Config, ConfigError};
 pub use envs::{Action, ActionSpace, Env, EnvError, EnvSpec, Step, VecEnv};

@@ -6,7 +6,10 @@
 //! L      = −L^CLIP + vf_coef·L^VF − ent_coef·H[π_θ]
 //!
 //! Â_t is GAE(γ, λ) (see [`crate::gae`]), R_t = Â_t + V_old(s_t); each rollout is reused for
-//! `n_epochs` passes of shuffled minibatches, with Â normalised per minibatch.
+//! `n_epochs` passes of shuffled minibatches, with Â normalised per minibatch. With
+//! `recompute_advantage`, V_old, Â and R are computed again from the current critic before every
+//! pass after the first (Tianshou's `recompute_advantage`; "recompute advantages once per data
+//! pass", Andrychowicz et al. 2021, arXiv 2006.05990).
 
 use std::path::Path;
 
@@ -61,6 +64,9 @@ pub struct PPOConfig {
     pub target_kl: Option<f64>,
     /// Normalise advantages per minibatch.
     pub normalize_advantage: bool,
+    /// Recompute the advantages and value targets with the current critic before every epoch
+    /// after the first (Tianshou's `recompute_advantage`).
+    pub recompute_advantage: bool,
 }
 
 impl Default for PPOConfig {
@@ -83,6 +89,7 @@ impl Default for PPOConfig {
             max_grad_norm: Some(0.5),
             target_kl: None,
             normalize_advantage: true,
+            recompute_advantage: false,
         }
     }
 }
@@ -290,19 +297,35 @@ impl CoreAlgorithm for PPOAgent {
 
     fn learn(&mut self, rollout: &Rollout, progress: f64) -> Result<UpdateStats, AgentError> {
         let c = self.config.clone();
-        let Advantages { advantages, returns } =
-            gae(rollout.gae_input(), c.gamma as f32, c.gae_lambda as f32);
+        let (gamma, lambda) = (c.gamma as f32, c.gae_lambda as f32);
+        let Advantages { mut advantages, mut returns } = gae(rollout.gae_input(), gamma, lambda);
+        let explained = explained_variance(&rollout.values, &returns);
+        let mut old_values = rollout.values.clone();
         let lr = scheduled_lr(c.lr, c.anneal_lr, progress);
 
         let mut order: Vec<usize> = (0..rollout.len()).collect();
         let mut sums = MinibatchStats::default();
         let mut epochs_run = 0usize;
-        for _ in 0..c.n_epochs {
+        for epoch_index in 0..c.n_epochs {
+            if c.recompute_advantage && epoch_index > 0 {
+                // V_old, Â and R from the critic as the last pass left it.
+                self.core.sync_inference()?;
+                let now = rollout.values_under(|obs| self.core.values(obs));
+                Advantages { advantages, returns } =
+                    gae(rollout.gae_input_with(&now), gamma, lambda);
+                old_values = now.values;
+            }
             epochs_run += 1;
             order.shuffle(&mut self.shuffle_rng);
             let mut epoch = MinibatchStats::default();
             for idx in order.chunks(c.minibatch_size) {
-                let batch = Minibatch { rollout, advantages: &advantages, returns: &returns, idx };
+                let batch = Minibatch {
+                    rollout,
+                    old_values: &old_values,
+                    advantages: &advantages,
+                    returns: &returns,
+                    idx,
+                };
                 let stats = self.minibatch_step(&batch, lr)?;
                 sums.add(&stats);
                 epoch.add(&stats);
@@ -322,7 +345,7 @@ impl CoreAlgorithm for PPOAgent {
                 ("approx_kl", mean.approx_kl),
                 ("clip_fraction", mean.clip_fraction),
                 ("grad_norm", mean.grad_norm),
-                ("explained_variance", explained_variance(&rollout.values, &returns)),
+                ("explained_variance", explained),
                 ("epochs", epochs_run as f64),
                 ("lr", lr),
             ],
@@ -330,9 +353,11 @@ impl CoreAlgorithm for PPOAgent {
     }
 }
 
-/// The rows `idx` of a rollout and its advantages and returns.
+/// The rows `idx` of a rollout, its values V_old (the collecting critic's, or the recomputed
+/// ones), advantages and returns.
 struct Minibatch<'a> {
     rollout: &'a Rollout,
+    old_values: &'a [f32],
     advantages: &'a [f32],
     returns: &'a [f32],
     idx: &'a [usize],
@@ -383,7 +408,7 @@ impl PPOAgent {
         let obs = core.tensor2(gather(&r.obs, obs_dim, b.idx), obs_dim);
         let actions = core.tensor2(gather(&r.actions, act_dim, b.idx), act_dim);
         let old_log_prob = core.tensor1(gather(&r.log_probs, 1, b.idx));
-        let old_value = core.tensor1(gather(&r.values, 1, b.idx));
+        let old_value = core.tensor1(gather(b.old_values, 1, b.idx));
         let ret = core.tensor1(gather(b.returns, 1, b.idx));
         let mut adv = gather(b.advantages, 1, b.idx);
         if c.normalize_advantage {

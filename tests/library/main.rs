@@ -16,6 +16,7 @@ mod learning;
 mod masks;
 mod multi_discrete;
 mod observer;
+mod rollout;
 mod run_dir;
 #[cfg(feature = "tune")]
 mod tune;

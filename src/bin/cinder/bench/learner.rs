@@ -64,6 +64,8 @@ fn synthetic_rollout(n: usize, spec: &EnvSpec) -> Rollout {
         truncated: vec![false; n],
         final_values: vec![0.0; n],
         last_values: vec![0.5],
+        final_obs: Vec::new(),
+        last_obs: (0..spec.obs_dim).map(|k| wave(k, 0.11)).collect(),
     }
 }
 
