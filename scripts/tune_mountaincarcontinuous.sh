@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
-# A tuning study for PPO with gSDE on MountainCarContinuous-v0 (docs/results.md): 40 trials of
-# 20k env steps over ten keys around rl-zoo's tuned setting (configs/ppo_mountaincarcontinuous.toml),
-# each trial on the screening seeds 100-104 (objective: the final evaluation, mean over the
-# seeds), one trial at a time, median pruning; then the best trial's config and the shipped
-# one on the reported seeds 0-4, and their report. Resumable: run it again after an
-# interruption.
+# A tuning study for PPO with gSDE on MountainCarContinuous-v0 (docs/results.md): 30 trials
+# of 20k env steps over ten keys around rl-zoo's tuned setting
+# (configs/ppo_mountaincarcontinuous.toml), each trial on the screening seeds 100-104
+# (objective: the final evaluation, mean over the seeds), one trial at a time, no pruning (a run
+# finds the flag late or not at all, so its early evaluations say little); then the best
+# trial's config and the shipped one on the reported seeds 0-4, and their report. Resumable:
+# run it again after an interruption.
 #
 #   scripts/tune_mountaincarcontinuous.sh
 set -euo pipefail
@@ -22,7 +23,7 @@ out=runs/tune-mountaincarcontinuous
     --space agent.anneal_lr=choice:true,false \
     --space nn.log_std_init=uniform:-4:-1 \
     --space nn.sde_sample_freq=choice:-1,2,4 \
-    --set env.threads=1 --seeds 100-104 --trials 40 --jobs 1 --pruner median --objective final \
+    --set env.threads=1 --seeds 100-104 --trials 30 --jobs 1 --pruner none --objective final \
     --out "$out"
 "$cinder" sweep --config "$out/best.toml" --seeds 0-4 --set env.threads=1 --jobs 1 \
     --out "$out/validate/tuned"
