@@ -24,7 +24,7 @@ use super::{
     Agent, AgentCore, AgentError, AgentSeeds, AlgoConfig, CoreAlgorithm, OptimizerKind,
     OptimizerSettings, UpdateStats,
 };
-use crate::buffer::Rollout;
+use crate::buffer::{Rollout, RolloutValues};
 use crate::checks::Checks;
 use crate::envs::EnvSpec;
 use crate::gae::{Advantages, gae};
@@ -300,28 +300,30 @@ impl CoreAlgorithm for PPOAgent {
         let (gamma, lambda) = (c.gamma as f32, c.gae_lambda as f32);
         let Advantages { mut advantages, mut returns } = gae(rollout.gae_input(), gamma, lambda);
         let explained = explained_variance(&rollout.values, &returns);
-        let mut old_values = rollout.values.clone();
+        // The critic's values as the last pass left it, once recomputed.
+        let mut recomputed: Option<RolloutValues> = None;
         let lr = scheduled_lr(c.lr, c.anneal_lr, progress);
 
         let mut order: Vec<usize> = (0..rollout.len()).collect();
         let mut sums = MinibatchStats::default();
         let mut epochs_run = 0usize;
-        for epoch_index in 0..c.n_epochs {
-            if c.recompute_advantage && epoch_index > 0 {
+        for _ in 0..c.n_epochs {
+            if c.recompute_advantage && epochs_run > 0 {
                 // V_old, Â and R from the critic as the last pass left it.
                 self.core.sync_inference()?;
                 let now = rollout.values_under(|obs| self.core.values(obs));
                 Advantages { advantages, returns } =
                     gae(rollout.gae_input_with(&now), gamma, lambda);
-                old_values = now.values;
+                recomputed = Some(now);
             }
+            let old_values = recomputed.as_ref().map_or(&rollout.values, |v| &v.values);
             epochs_run += 1;
             order.shuffle(&mut self.shuffle_rng);
             let mut epoch = MinibatchStats::default();
             for idx in order.chunks(c.minibatch_size) {
                 let batch = Minibatch {
                     rollout,
-                    old_values: &old_values,
+                    old_values,
                     advantages: &advantages,
                     returns: &returns,
                     idx,

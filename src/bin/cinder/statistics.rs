@@ -1,8 +1,7 @@
 //! The statistics of `cinder report` beyond a group's own row (`cinder::stats`, rliable's
 //! definitions): the probability that one setting improves on another (`--compare A B`) or
 //! that each improves on a baseline (`--baseline B`), and normalised scores aggregated across
-//! envs, per algorithm. Scores are each run's final
-//! evaluation return.
+//! envs, per algorithm. Scores are each run's final evaluation return.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -179,10 +178,10 @@ pub fn against_baseline(
          seed {}):\n\n| setting | seeds | P(setting > baseline) |\n|---|---:|---:|\n",
         boot.reps, boot.seed
     );
+    let what = format!("--baseline {baseline}");
     let mut notes = Vec::new();
     for group in groups.iter().filter(|g| !g.runs.iter().all(in_baseline)) {
         let x: Vec<&RunCurve> = group.runs.iter().collect();
-        let what = format!("--baseline {baseline}");
         match Improvement::of((&group.label, &x), (baseline, &y), boot, &what) {
             Ok(found) => {
                 let _ = writeln!(
