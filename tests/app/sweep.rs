@@ -223,6 +223,64 @@ fn every_task_of_the_slurm_array_is_the_run_the_local_pool_makes() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// The sweep's arguments with its base config read from `config` instead.
+fn sweep_args_with_config(out: &Path, config: &Path) -> Vec<String> {
+    let mut args = sweep_args(out);
+    let given = args.iter_mut().find(|a| *a == A2C).unwrap();
+    *given = config.display().to_string();
+    args
+}
+
+#[test]
+fn runs_start_from_the_recorded_base_config_whatever_becomes_of_the_file() {
+    let files = tmp("edited-config");
+    std::fs::create_dir_all(&files).unwrap();
+    let config = files.join("a2c.toml");
+    let original = std::fs::read_to_string(A2C).unwrap();
+    // The local pool, one run at a time: the file's discount changed once the first run is
+    // going, so that the three runs started after it would differ if they read the file.
+    std::fs::write(&config, &original).unwrap();
+    let dir = tmp("edited");
+    let mut args = sweep_args_with_config(&dir, &config);
+    let jobs = args.iter().position(|a| a == "--jobs").unwrap();
+    args[jobs + 1] = "1".into();
+    let child = Command::new(env!("CARGO_BIN_EXE_cinder"))
+        .args(&args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    while !dir.join(RUNS[0]).join("sweep.log").is_file() {
+        assert!(t0.elapsed() < Duration::from_secs(60), "the first run did not start");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    assert!(original.contains("gamma = 0.97\n"), "the config's gamma line moved: {original}");
+    std::fs::write(&config, original.replace("gamma = 0.97\n", "gamma = 0.9\n")).unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_same_as_reference(&dir);
+    let base = std::fs::read_to_string(dir.join("base.toml")).unwrap();
+    assert!(base.contains("every = 2000") && base.contains("gamma = 0.97\n"), "{base}");
+    // Slurm's tasks, with the file gone before any runs.
+    let dir = tmp("deleted");
+    std::fs::write(&config, &original).unwrap();
+    let mut args = sweep_args_with_config(&dir, &config);
+    args.extend(["--emit".into(), "slurm".into()]);
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let out = cinder(&args);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    std::fs::remove_file(&config).unwrap();
+    for i in ["0", "1", "2", "3"] {
+        let out = cinder(&["sweep", "--task", i, dir.to_str().unwrap()]);
+        assert!(out.status.success(), "task {i}: {}", String::from_utf8_lossy(&out.stderr));
+    }
+    assert_same_as_reference(&dir);
+    for d in [&files, &dir, &tmp("edited")] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
 /// `cinder train` of `config` into `dir` with `extra` flags.
 fn train(config: &str, dir: &Path, seed: &str, extra: &[&str]) {
     let d = dir.to_str().unwrap();

@@ -2,8 +2,10 @@
 //! of child processes or by a Slurm job array. Each run is a normal run directory
 //! `DIR/<point>/s<seed>/`, so `eval`, `report`, `plot` and `train --resume` work on it as on any
 //! other; the sweep itself only adds `DIR/sweep.toml` (what was asked, to refuse a different
-//! sweep in the same folder) and a `sweep.log` per run (its output and exit, from which
-//! `--status` and a second invocation tell what is left to do).
+//! sweep in the same folder), `DIR/base.toml` (the resolved base config every run starts from,
+//! so that editing or moving the config file while the sweep runs changes none of its runs) and
+//! a `sweep.log` per run (its output and exit, from which `--status` and a second invocation
+//! tell what is left to do).
 
 mod pool;
 mod progress;
@@ -82,13 +84,17 @@ enum Emit {
 /// The file recording a sweep in its folder.
 const SWEEP_FILE: &str = "sweep.toml";
 
+/// The resolved base config in the sweep folder, which every run of the sweep starts from.
+const BASE_FILE: &str = "base.toml";
+
 /// Runs `cinder sweep`; the error is one line for the user.
 pub fn run(args: SweepArgs) -> Result<(), String> {
     if let Some(dir) = &args.status {
         return print_status(dir);
     }
     if let (Some(task), Some(dir)) = (args.task, &args.dir) {
-        let spec = read_sweep(dir)?;
+        let spec = read_record(dir)?;
+        write_base(dir, &spec)?;
         let runs = spec.runs();
         let run = runs.get(task).ok_or_else(|| {
             format!(
@@ -147,15 +153,15 @@ fn default_out(config: &Path) -> PathBuf {
     PathBuf::from("runs").join(format!("sweep-{stem}"))
 }
 
-/// Creates the sweep folder with its `sweep.toml`, or checks that the sweep already there is
-/// this one.
+/// Creates the sweep folder with its `sweep.toml` and `base.toml`, or checks that the sweep
+/// already there is this one.
 fn open_sweep_dir(out: &Path, spec: &SweepSpec) -> Result<(), String> {
     let file = out.join(SWEEP_FILE);
     if file.is_file() {
         let recorded = read_record(out)?;
         return match spec.difference(&recorded) {
             Some(diff) => Err(format!("{} holds another sweep: {diff}", out.display())),
-            None => Ok(()),
+            None => write_base(out, &recorded),
         };
     }
     if std::fs::read_dir(out).is_ok_and(|mut entries| entries.next().is_some()) {
@@ -166,7 +172,21 @@ fn open_sweep_dir(out: &Path, spec: &SweepSpec) -> Result<(), String> {
     }
     let text = toml::to_string(spec).map_err(|e| format!("{}: {e}", file.display()))?;
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    write_base(out, spec)?;
     std::fs::write(&file, text).map_err(|e| format!("{}: {e}", file.display()))
+}
+
+/// Writes `out/base.toml`, the base config `spec` records, unless it is there (a sweep made by
+/// an older cinder has none). Atomically: Slurm tasks of one sweep may write it at once.
+fn write_base(out: &Path, spec: &SweepSpec) -> Result<(), String> {
+    let file = out.join(BASE_FILE);
+    if file.is_file() {
+        return Ok(());
+    }
+    let tmp = out.join(format!(".{BASE_FILE}.{}", std::process::id()));
+    let io = |e: std::io::Error| format!("{}: {e}", file.display());
+    std::fs::write(&tmp, spec.base.to_toml()).map_err(io)?;
+    std::fs::rename(&tmp, &file).map_err(io)
 }
 
 /// The sweep recorded in `dir/sweep.toml`.
@@ -174,17 +194,6 @@ fn read_record(dir: &Path) -> Result<SweepSpec, String> {
     let file = dir.join(SWEEP_FILE);
     let text = std::fs::read_to_string(&file).map_err(|e| format!("{}: {e}", file.display()))?;
     toml::from_str(&text).map_err(|e| format!("{}: {}", file.display(), e.message()))
-}
-
-/// The sweep in `dir`, checked against its base config file as it is now.
-fn read_sweep(dir: &Path) -> Result<SweepSpec, String> {
-    let recorded = read_record(dir)?;
-    let mut now = recorded.clone();
-    now.base = Config::load(&recorded.base_config, &recorded.set).map_err(|e| e.to_string())?;
-    match now.difference(&recorded) {
-        Some(diff) => Err(format!("{}: {diff}", dir.display())),
-        None => Ok(recorded),
-    }
 }
 
 /// What to do for each of `runs`: skip the done and running ones, resume the interrupted,
@@ -230,6 +239,7 @@ fn run_jobs(
     let all = spec.runs();
     let done_before = all.iter().filter(|r| RunState::of(&r.dir(out)) == RunState::Done).count();
     let options = PoolOptions {
+        base_file: out.join(BASE_FILE),
         jobs,
         stop_after_steps: args.stop_after_steps,
         total_runs: all.len(),

@@ -51,6 +51,8 @@ impl Job {
 /// How the pool runs its jobs.
 #[derive(Debug, Clone)]
 pub struct PoolOptions {
+    /// The resolved base config that every fresh run starts from.
+    pub base_file: PathBuf,
     /// Runs at once.
     pub jobs: usize,
     /// Passed on to every run: stop (resumably) at this many env steps.
@@ -102,7 +104,7 @@ pub fn run_pool(
             }
             let verb = if job.start == Start::Resume { "resumed" } else { "started" };
             display.line(&format!("{}: {verb}", job.run.name()));
-            active.push(spawn(&exe, spec, job, options.stop_after_steps)?);
+            active.push(spawn(&exe, spec, job, options)?);
         }
         if active.is_empty() {
             break;
@@ -158,7 +160,7 @@ fn spawn(
     exe: &std::path::Path,
     spec: &SweepSpec,
     job: Job,
-    stop_after: Option<u64>,
+    options: &PoolOptions,
 ) -> Result<Active, String> {
     let dir_err = |e: std::io::Error| format!("{}: {e}", job.dir.display());
     let mut args: Vec<String> = vec!["train".into()];
@@ -167,7 +169,7 @@ fn spawn(
             if job.dir.exists() {
                 std::fs::remove_dir_all(&job.dir).map_err(dir_err)?;
             }
-            args.extend(["--config".into(), spec.base_config.display().to_string()]);
+            args.extend(["--config".into(), options.base_file.display().to_string()]);
             for o in spec.overrides(&job.run) {
                 args.extend(["--set".into(), o]);
             }
@@ -176,7 +178,7 @@ fn spawn(
         Start::Resume => args.extend(["--resume".into(), job.dir.display().to_string()]),
     }
     args.push("--quiet".into());
-    if let Some(n) = stop_after {
+    if let Some(n) = options.stop_after_steps {
         args.extend(["--stop-after-steps".into(), n.to_string()]);
     }
     std::fs::create_dir_all(&job.dir).map_err(dir_err)?;

@@ -115,9 +115,10 @@ impl RunSpec {
 pub struct SweepSpec {
     /// The cinder version that made the sweep (recorded, not compared).
     pub cinder_version: String,
-    /// The base config file (absolute): every run is `train --config` on it.
+    /// The base config file (absolute) the sweep was made from. Runs start from `base` (in the
+    /// sweep folder as `base.toml`), not from this file, which may change after.
     pub base_config: PathBuf,
-    /// `--set` overrides of the base config, for every run.
+    /// `--set` overrides of the base config, for every run (applied in `base`).
     #[serde(default)]
     pub set: Vec<String>,
     /// Env steps of every run.
@@ -162,9 +163,9 @@ impl SweepSpec {
             .collect()
     }
 
-    /// The `--set` overrides of `run`, seed and step budget included.
+    /// The `--set` overrides that make `run` from `base`: its grid point, seed and step budget.
     pub fn overrides(&self, run: &RunSpec) -> Vec<String> {
-        let mut all = [&self.set[..], &run.overrides[..]].concat();
+        let mut all = run.overrides.clone();
         all.push(format!("train.seed={}", run.seed));
         all.push(format!("train.total_steps={}", self.total_steps));
         all
@@ -176,11 +177,13 @@ impl SweepSpec {
     pub fn validate(&self) -> Result<usize, String> {
         let mut names: BTreeMap<String, String> = BTreeMap::new();
         let mut threads = 1;
+        let (base, source) = (self.base.to_toml(), self.base_config.display().to_string());
         for run in self.runs().iter().filter(|r| r.seed == self.seeds[0]) {
-            let config = Config::load(&self.base_config, &self.overrides(run)).map_err(|e| {
-                let point = if run.overrides.is_empty() { "base" } else { &run.point };
-                format!("grid point {point}: {e}")
-            })?;
+            let config =
+                Config::from_toml_str(&base, &source, &self.overrides(run)).map_err(|e| {
+                    let point = if run.overrides.is_empty() { "base" } else { &run.point };
+                    format!("grid point {point}: {e}")
+                })?;
             threads = threads.max(config.env.resolved_threads());
             let given = run.overrides.join(" ");
             if let Some(other) = names.insert(run.point.clone(), given.clone()) {
