@@ -59,6 +59,16 @@ pub struct RolloutValues {
     pub last_values: Vec<f32>,
 }
 
+impl RolloutValues {
+    /// Every value times `factor`.
+    pub fn scaled(mut self, factor: f32) -> RolloutValues {
+        for v in [&mut self.values, &mut self.final_values, &mut self.last_values] {
+            v.iter_mut().for_each(|x| *x *= factor);
+        }
+        self
+    }
+}
+
 impl Rollout {
     /// Transitions held: T × N.
     pub fn len(&self) -> usize {
@@ -128,6 +138,15 @@ impl Rollout {
             values: critic(&self.obs),
             final_values,
             last_values: critic(&self.last_obs),
+        }
+    }
+
+    /// A copy of the rollout's own values.
+    pub fn own_values(&self) -> RolloutValues {
+        RolloutValues {
+            values: self.values.clone(),
+            final_values: self.final_values.clone(),
+            last_values: self.last_values.clone(),
         }
     }
 

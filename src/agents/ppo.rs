@@ -9,7 +9,9 @@
 //! `n_epochs` passes of shuffled minibatches, with Â normalised per minibatch. With
 //! `recompute_advantage`, V_old, Â and R are computed again from the current critic before every
 //! pass after the first (Tianshou's `recompute_advantage`; "recompute advantages once per data
-//! pass", Andrychowicz et al. 2021, arXiv 2006.05990).
+//! pass", Andrychowicz et al. 2021, arXiv 2006.05990). With `normalize_value_target`, the critic
+//! learns R_t/σ, σ the running standard deviation of the returns, and V = σ·V_θ in GAE
+//! (Tianshou's `reward_normalization`): the advantages stay on the rewards' scale.
 
 use std::path::Path;
 
@@ -29,6 +31,7 @@ use crate::checks::Checks;
 use crate::envs::EnvSpec;
 use crate::gae::{Advantages, gae};
 use crate::nn::NetConfig;
+use crate::normalize::{EPS, RunningMeanStd};
 
 /// `[agent]` with `algo = "ppo"`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -67,6 +70,9 @@ pub struct PPOConfig {
     /// Recompute the advantages and value targets with the current critic before every epoch
     /// after the first (Tianshou's `recompute_advantage`).
     pub recompute_advantage: bool,
+    /// Train the critic on the returns divided by their running standard deviation σ, and
+    /// read its outputs times σ as state values (Tianshou's `reward_normalization`).
+    pub normalize_value_target: bool,
 }
 
 impl Default for PPOConfig {
@@ -90,6 +96,7 @@ impl Default for PPOConfig {
             target_kl: None,
             normalize_advantage: true,
             recompute_advantage: false,
+            normalize_value_target: false,
         }
     }
 }
@@ -160,6 +167,8 @@ pub struct PPOAgent {
     core: AgentCore,
     config: PPOConfig,
     shuffle_rng: ChaCha8Rng,
+    /// The running mean and variance of the returns, with `normalize_value_target`.
+    return_stats: Option<RunningMeanStd>,
 }
 
 impl PPOAgent {
@@ -171,9 +180,32 @@ impl PPOAgent {
             max_grad_norm: config.max_grad_norm,
         };
         let core = AgentCore::new(spec, net, settings, seeds.init, seeds.policy);
-        PPOAgent { core, config, shuffle_rng: ChaCha8Rng::seed_from_u64(seeds.shuffle) }
+        let return_stats = config.normalize_value_target.then(|| RunningMeanStd::new(1));
+        let shuffle_rng = ChaCha8Rng::seed_from_u64(seeds.shuffle);
+        PPOAgent { core, config, shuffle_rng, return_stats }
+    }
+
+    /// Â and the critic's targets from `values`, the critic's outputs on the rollout (its own,
+    /// if `None`). With `normalize_value_target`: V = σ·V_θ, the targets R/σ, and σ then
+    /// updated with R (in that order, as Tianshou's `_compute_returns`).
+    fn advantages(&mut self, rollout: &Rollout, values: Option<&RolloutValues>) -> Advantages {
+        let (gamma, lambda) = (self.config.gamma as f32, self.config.gae_lambda as f32);
+        let Some(stats) = self.return_stats.as_mut() else {
+            let input = values.map_or_else(|| rollout.gae_input(), |v| rollout.gae_input_with(v));
+            return gae(input, gamma, lambda);
+        };
+        let sigma = (stats.var[0] + EPS).sqrt() as f32;
+        let scaled = values.cloned().unwrap_or_else(|| rollout.own_values()).scaled(sigma);
+        let Advantages { advantages, mut returns } =
+            gae(rollout.gae_input_with(&scaled), gamma, lambda);
+        stats.update(&returns.iter().map(|&r| f64::from(r)).collect::<Vec<_>>());
+        returns.iter_mut().for_each(|r| *r /= sigma);
+        Advantages { advantages, returns }
     }
 }
+
+/// Where a checkpoint keeps the return statistics of `normalize_value_target`.
+const RETURN_STATS_FILE: &str = "return_stats.json";
 
 /// Rows `idx` of a `[len, width]` row-major array.
 fn gather(data: &[f32], width: usize, idx: &[usize]) -> Vec<f32> {
@@ -287,18 +319,23 @@ impl CoreAlgorithm for PPOAgent {
     }
 
     fn save_own(&self, dir: &Path) -> Result<(), AgentError> {
+        if let Some(stats) = &self.return_stats {
+            save_json(dir, RETURN_STATS_FILE, stats)?;
+        }
         save_json(dir, "shuffle_rng.json", &self.shuffle_rng)
     }
 
     fn load_own(&mut self, dir: &Path) -> Result<(), AgentError> {
+        if self.return_stats.is_some() {
+            self.return_stats = Some(load_json(dir, RETURN_STATS_FILE)?);
+        }
         self.shuffle_rng = load_json(dir, "shuffle_rng.json")?;
         Ok(())
     }
 
     fn learn(&mut self, rollout: &Rollout, progress: f64) -> Result<UpdateStats, AgentError> {
         let c = self.config.clone();
-        let (gamma, lambda) = (c.gamma as f32, c.gae_lambda as f32);
-        let Advantages { mut advantages, mut returns } = gae(rollout.gae_input(), gamma, lambda);
+        let Advantages { mut advantages, mut returns } = self.advantages(rollout, None);
         let explained = explained_variance(&rollout.values, &returns);
         // The critic's values as the last pass left it, once recomputed.
         let mut recomputed: Option<RolloutValues> = None;
@@ -312,8 +349,7 @@ impl CoreAlgorithm for PPOAgent {
                 // V_old, Â and R from the critic as the last pass left it.
                 self.core.sync_inference()?;
                 let now = rollout.values_under(|obs| self.core.values(obs));
-                Advantages { advantages, returns } =
-                    gae(rollout.gae_input_with(&now), gamma, lambda);
+                Advantages { advantages, returns } = self.advantages(rollout, Some(&now));
                 recomputed = Some(now);
             }
             let old_values = recomputed.as_ref().map_or(&rollout.values, |v| &v.values);

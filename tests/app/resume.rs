@@ -384,6 +384,33 @@ fn gsde_runs_of_both_algorithms_resume_bit_for_bit() {
     }
 }
 
+/// The return statistics of `normalize_value_target` are part of the checkpoint: a run stopped
+/// between updates and resumed equals one never stopped (and the option changes the run).
+#[test]
+fn value_target_normalisation_resumes_bit_for_bit() {
+    let toml = PPO_PENDULUM
+        .replace("anneal_lr = true\n", "anneal_lr = true\nnormalize_value_target = true\n");
+    assert_ne!(toml, PPO_PENDULUM);
+    let config = config_file("value-norm", &toml);
+    let (whole, pieces) = (tmp("value-norm-whole"), tmp("value-norm-pieces"));
+    check(&train(&config, &whole, &[]));
+    let out = check(&train(&config, &pieces, &["--stop-after-steps", "1000"]));
+    assert!(out.contains("stopped at 1024 env steps"), "{out}");
+    assert!(pieces.join("last/return_stats.json").is_file(), "the statistics are checkpointed");
+    check(&resume(&pieces, &[]));
+    assert_same_run(&whole, &pieces);
+    let (plain, plain_config) =
+        (tmp("value-norm-off"), config_file("value-norm-off", PPO_PENDULUM));
+    check(&train(&plain_config, &plain, &[]));
+    assert_ne!(read(&whole.join("eval.csv")), read(&plain.join("eval.csv")));
+    for d in [whole, pieces, plain] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
+    for f in [config, plain_config] {
+        std::fs::remove_file(f).unwrap();
+    }
+}
+
 #[test]
 fn sigint_writes_last_and_the_run_resumes() {
     let config = config_file(
