@@ -14,7 +14,7 @@
 use burn::tensor::Tensor;
 use serde::{Deserialize, Serialize};
 
-use super::core::{check_common, loss_stats, scheduled_lr, standardize};
+use super::core::{check_common, check_lr_schedule, loss_stats, scheduled_lr, standardize};
 use super::{
     Agent, AgentCore, AgentError, AgentSeeds, AlgoConfig, CoreAlgorithm, OptimizerKind,
     OptimizerSettings, UpdateStats,
@@ -35,8 +35,12 @@ pub struct A2CConfig {
     pub n_steps: usize,
     /// Learning rate.
     pub lr: f64,
-    /// Anneal the learning rate linearly to 0 over the run.
+    /// Anneal the learning rate linearly to 0 (or to `anneal_lr_to`) over the run.
     pub anneal_lr: bool,
+    /// With `anneal_lr`: the learning rate at the end of the run, as a fraction of `lr` (0: to
+    /// zero). A run that stops at a third of a schedule meant for three times as many steps,
+    /// as Tianshou's MuJoCo settings at 1M steps, ends at 2/3.
+    pub anneal_lr_to: f64,
     /// "rmsprop" (the A2C paper's) or "adam".
     pub optimizer: OptimizerKind,
     /// Optimiser ε (1e-5, as OpenAI Baselines and Stable-Baselines3).
@@ -65,6 +69,7 @@ impl Default for A2CConfig {
             n_steps: 5,
             lr: 7e-4,
             anneal_lr: false,
+            anneal_lr_to: 0.0,
             optimizer: OptimizerKind::Rmsprop,
             optimizer_eps: 1e-5,
             vf_coef: 0.5,
@@ -104,6 +109,7 @@ impl AlgoConfig for A2CConfig {
             self.ent_coef,
             self.max_grad_norm,
         );
+        check_lr_schedule(checks, self.anneal_lr_to);
         checks.check(self.optimizer_eps > 0.0, "optimizer_eps", self.optimizer_eps, "> 0");
         if let Some(l) = self.gae_lambda {
             checks.check((0.0..=1.0).contains(&l), "gae_lambda", l, "[0, 1]");
@@ -187,7 +193,7 @@ impl CoreAlgorithm for A2CAgent {
         let (actor_loss, critic_loss, loss) =
             a2c_loss(log_prob, entropy.clone(), value, delta, target, c.vf_coef, c.ent_coef);
 
-        let lr = scheduled_lr(c.lr, c.anneal_lr, progress);
+        let lr = scheduled_lr(c.lr, c.anneal_lr, c.anneal_lr_to, progress);
         let stats = loss_stats(&actor_loss, &critic_loss, &entropy)?;
         let grad_norm = self.core.step(loss, lr)?;
         self.core.sync_inference()?;

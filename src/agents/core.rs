@@ -272,9 +272,15 @@ pub(super) fn check_common(
     }
 }
 
-/// The learning rate at `progress` ∈ [0, 1] of the run: constant, or annealed linearly to 0.
-pub(super) fn scheduled_lr(lr: f64, anneal: bool, progress: f64) -> f64 {
-    if anneal { lr * (1.0 - progress).max(0.0) } else { lr }
+/// Checks `anneal_lr_to`, the annealed learning rate's end as a fraction of `lr`.
+pub(super) fn check_lr_schedule(checks: &mut Checks<'_>, anneal_to: f64) {
+    checks.check((0.0..=1.0).contains(&anneal_to), "anneal_lr_to", anneal_to, "[0, 1]");
+}
+
+/// The learning rate at `progress` ∈ [0, 1] of the run: constant, or annealed linearly from
+/// `lr` to `anneal_to`·`lr`.
+pub(super) fn scheduled_lr(lr: f64, anneal: bool, anneal_to: f64, progress: f64) -> f64 {
+    if anneal { lr * (1.0 - progress * (1.0 - anneal_to)).max(0.0) } else { lr }
 }
 
 /// Reads the three losses to the host, failing if any is not finite.
@@ -324,4 +330,28 @@ pub(super) fn load_json<T: serde::de::DeserializeOwned>(
         .map_err(|e| AgentError::Checkpoint(format!("{}: {e}", path.display())))?;
     serde_json::from_str(&text)
         .map_err(|e| AgentError::Checkpoint(format!("{}: {e}", path.display())))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::scheduled_lr;
+
+    #[test]
+    fn the_learning_rate_anneals_linearly_to_its_end_fraction() {
+        let lr = 3e-4;
+        for (progress, to_zero, to_two_thirds) in
+            [(0.0, 3e-4, 3e-4), (0.5, 1.5e-4, 2.5e-4), (1.0, 0.0, 2e-4)]
+        {
+            assert!((scheduled_lr(lr, true, 0.0, progress) - to_zero).abs() < 1e-15);
+            let got = scheduled_lr(lr, true, 2.0 / 3.0, progress);
+            assert!((got - to_two_thirds).abs() < 1e-15, "at {progress}: {got}");
+            assert_eq!(scheduled_lr(lr, false, 2.0 / 3.0, progress), lr);
+        }
+        // To zero, the schedule is the one of before the end fraction, bit for bit.
+        for k in 0..=1000 {
+            let progress = k as f64 / 1000.0 * 1.1;
+            let before = lr * (1.0 - progress).max(0.0);
+            assert_eq!(scheduled_lr(lr, true, 0.0, progress).to_bits(), before.to_bits());
+        }
+    }
 }

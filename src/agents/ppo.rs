@@ -21,7 +21,9 @@ use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::core::{check_common, load_json, loss_stats, save_json, scheduled_lr, standardize};
+use super::core::{
+    check_common, check_lr_schedule, load_json, loss_stats, save_json, scheduled_lr, standardize,
+};
 use super::{
     Agent, AgentCore, AgentError, AgentSeeds, AlgoConfig, CoreAlgorithm, OptimizerKind,
     OptimizerSettings, UpdateStats,
@@ -49,8 +51,13 @@ pub struct PPOConfig {
     pub minibatch_size: usize,
     /// Learning rate (Adam).
     pub lr: f64,
-    /// Anneal the learning rate linearly to 0 over the run (PPO paper, MuJoCo setting).
+    /// Anneal the learning rate linearly to 0 (or to `anneal_lr_to`) over the run (PPO paper,
+    /// MuJoCo setting).
     pub anneal_lr: bool,
+    /// With `anneal_lr`: the learning rate at the end of the run, as a fraction of `lr` (0: to
+    /// zero). A run that stops at a third of a schedule meant for three times as many steps,
+    /// as Tianshou's MuJoCo settings at 1M steps, ends at 2/3.
+    pub anneal_lr_to: f64,
     /// Adam ε (1e-5, as OpenAI Baselines and CleanRL).
     pub adam_eps: f64,
     /// Clip range ε of the probability ratio (`inf`: no clipping, the plain surrogate ρ·Â).
@@ -87,6 +94,7 @@ impl Default for PPOConfig {
             minibatch_size: 64,
             lr: 3e-4,
             anneal_lr: true,
+            anneal_lr_to: 0.0,
             adam_eps: 1e-5,
             clip_range: 0.2,
             clip_range_vf: None,
@@ -134,6 +142,7 @@ impl AlgoConfig for PPOConfig {
             self.gae_lambda,
             "[0, 1]",
         );
+        check_lr_schedule(checks, self.anneal_lr_to);
         checks.check(self.n_epochs >= 1, "n_epochs", self.n_epochs, ">= 1");
         // Every minibatch has the same size: a ragged last one would take a full optimiser
         // step on a few, noisy samples.
@@ -339,7 +348,7 @@ impl CoreAlgorithm for PPOAgent {
         let explained = explained_variance(&rollout.values, &returns);
         // The critic's values as the last pass left it, once recomputed.
         let mut recomputed: Option<RolloutValues> = None;
-        let lr = scheduled_lr(c.lr, c.anneal_lr, progress);
+        let lr = scheduled_lr(c.lr, c.anneal_lr, c.anneal_lr_to, progress);
 
         let mut order: Vec<usize> = (0..rollout.len()).collect();
         let mut sums = MinibatchStats::default();

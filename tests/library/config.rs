@@ -122,6 +122,7 @@ fn out_of_range_values_name_key_value_and_range() {
         ("agent.gamma=1.5", "test.toml: agent.gamma = 1.5 is not allowed (allowed: (0, 1])"),
         ("agent.gamma=0", "agent.gamma = 0.0 is not allowed (allowed: (0, 1])"),
         ("agent.lr=0", "agent.lr = 0.0 is not allowed (allowed: > 0)"),
+        ("agent.anneal_lr_to=1.5", "agent.anneal_lr_to = 1.5 is not allowed (allowed: [0, 1])"),
         ("env.n_envs=0", "env.n_envs = 0 is not allowed (allowed: >= 1)"),
         ("nn.actor_hidden=[]", "nn.actor_hidden = [] is not allowed"),
         (
