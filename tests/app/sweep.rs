@@ -401,6 +401,31 @@ fn report_groups_a_mixed_folder_and_names_what_it_skips() {
 }
 
 /// Runs of discrete agents (PPO on CartPole-v1) report and plot as any others.
+/// A run made before a config key existed has no line for it in its config.toml: the report
+/// reads it as the key's default, so the run groups with one made after at the same value.
+#[test]
+fn report_reads_a_key_a_run_predates_as_its_default() {
+    let dir = tmp("predates");
+    train(A2C, &dir.join("s0"), "0", &[]);
+    train(A2C, &dir.join("s1"), "1", &[]);
+    let file = dir.join("s1/config.toml");
+    let text = std::fs::read_to_string(&file).unwrap();
+    let older: String = text
+        .lines()
+        .filter(|l| !l.starts_with("anneal_lr_to ="))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    assert_ne!(older, text, "config.toml has the key");
+    std::fs::write(&file, older).unwrap();
+    let out = cinder(&["report", dir.to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let rows: Vec<&str> = stdout.lines().filter(|l| l.starts_with("| a2c")).collect();
+    assert_eq!(rows.len(), 1, "{stdout}");
+    assert!(rows[0].starts_with("| a2c | Pendulum-v1 | 2 |"), "{stdout}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn report_and_plot_read_discrete_runs() {
     let dir = tmp("discrete");

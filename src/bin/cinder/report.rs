@@ -8,10 +8,11 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+use cinder::config::Config;
 use cinder::run_dir::{RunDir, TrainLog};
 use cinder::stats::{self, Bootstrap, Interval};
 
-use crate::sweep::{RunState, flatten_table};
+use crate::sweep::{RunState, flatten};
 
 /// Keys that always name a group.
 const IDENTITY: [&str; 2] = ["agent.algo", "env.id"];
@@ -48,9 +49,11 @@ impl RunCurve {
         let config_path = run.config_toml();
         let text = std::fs::read_to_string(&config_path)
             .map_err(|e| format!("{}: {e}", config_path.display()))?;
-        let config = toml::from_str(&text)
-            .map(flatten_table)
-            .map_err(|e| format!("{}: {}", config_path.display(), e.message()))?;
+        // Parsed as a config, so that a key the run predates counts as its default (a run made
+        // before the key existed groups with one made after at the same value).
+        let config = Config::parse(&text, &config_path.display().to_string(), &[])
+            .map(|config| flatten(&config))
+            .map_err(|e| e.to_string())?;
         Ok(RunCurve {
             dir: dir.to_path_buf(),
             seed: summary.seed,

@@ -20,7 +20,7 @@ use clap::{Args, ValueEnum};
 use crate::signals::INTERRUPTED_EXIT;
 use cinder::config::Config;
 use pool::{Job, PoolOptions, Start};
-pub use spec::flatten_table;
+pub use spec::flatten;
 pub use spec::parse_seeds;
 use spec::{Grid, SweepSpec};
 pub use state::{LOG_FILE, RunState};

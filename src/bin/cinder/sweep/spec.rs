@@ -267,7 +267,7 @@ pub fn flatten(config: &Config) -> BTreeMap<String, String> {
 }
 
 /// A parsed config file as `section.key → value` (TOML syntax).
-pub fn flatten_table(root: toml::Table) -> BTreeMap<String, String> {
+fn flatten_table(root: toml::Table) -> BTreeMap<String, String> {
     let mut out = BTreeMap::new();
     for (section, value) in root {
         match value {
