@@ -15,12 +15,12 @@ mkdir -p "$figs"
 # one-axis comparison, whose every point has the same seeds.
 base=("$s"/ppo_walker/base/s*)
 
-# Per setting: the mean approximate KL and clip fraction over every update of its finished runs
-# (those with a summary.json), and the policy entropy at their end (mean over runs), from
-# train.csv. Arguments: LABEL RUN_DIR... -- LABEL RUN_DIR... --
+# Per setting: the mean approximate KL, clip fraction and explained variance over every update of
+# its finished runs (those with a summary.json), and the policy entropy at their end (mean over
+# runs), from train.csv. Arguments: LABEL RUN_DIR... -- LABEL RUN_DIR... --
 diagnostics() {
-    echo "| setting | runs | mean approx KL | mean clip fraction | final entropy |"
-    echo "|---|---:|---:|---:|---:|"
+    echo "| setting | runs | mean approx KL | mean clip fraction | mean explained variance | final entropy |"
+    echo "|---|---:|---:|---:|---:|---:|"
     while [ $# -gt 0 ]; do
         local label="$1" files=()
         shift
@@ -32,8 +32,10 @@ diagnostics() {
         [ ${#files[@]} -gt 0 ] || continue
         awk -F, -v label="$label" -v n="${#files[@]}" '
             FNR == 1 { for (i = 1; i <= NF; i++) col[$i] = i; if (NR > 1) ent += last; next }
-            { kl += $col["approx_kl"]; cf += $col["clip_fraction"]; rows++; last = $col["entropy"] }
-            END { ent += last; printf "| %s | %d | %.4f | %.3f | %.2f |\n", label, n, kl / rows, cf / rows, ent / n }
+            { kl += $col["approx_kl"]; cf += $col["clip_fraction"]; ev += $col["explained_variance"]
+              rows++; last = $col["entropy"] }
+            END { ent += last
+                  printf "| %s | %d | %.4f | %.3f | %.3f | %.2f |\n", label, n, kl / rows, cf / rows, ev / rows, ent / n }
         ' "${files[@]}"
     done
     echo
@@ -104,8 +106,14 @@ if have $s/no_adv_norm $s/no_obs_norm "${base[@]}"; then
         "Walker2d-v4: PPO without advantage or observation normalisation, 5 seeds" \
         agent.normalize_advantage=true,train.normalize_obs=true \
         $s/no_adv_norm $s/no_obs_norm "${base[@]}"
+    diagnostics "both on" "${base[@]}" -- "advantage normalisation off" $s/no_adv_norm/base/s* -- \
+        "observation normalisation off" $s/no_obs_norm/base/s* --
 fi
 if have $s/lambda "${base[@]}"; then
     section "GAE λ on Walker2d-v4" gae_lambda "Walker2d-v4: PPO GAE λ, 5 seeds" \
         agent.gae_lambda=0.95 --group-by agent.gae_lambda $s/lambda "${base[@]}"
+    lambda() { echo "$s/lambda/agent.gae_lambda=$1"/s*; }
+    # shellcheck disable=SC2046
+    diagnostics "λ 0.9" $(lambda 0.9) -- "λ 0.95" "${base[@]}" -- "λ 0.99" $(lambda 0.99) -- \
+        "λ 1.0" $(lambda 1.0) --
 fi
