@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# A tuning study of docs/results.md for PPO on a MuJoCo v4 env (a name of scripts/suite.sh:
+# hopper, walker, ...): 30 trials of 300k env steps over twelve keys with rl-zoo's ranges
+# (rl-baselines3-zoo, hyperparams_opt.py, sample_ppo_params), from a base config (default: the
+# env's shipped one, configs/ppo_<env>.toml), each trial on the study's own seeds 200 and 201
+# (disjoint from the reported ones), 2 at a time, median pruning, scored by the final
+# evaluation; then the best trial's config and the base config each trained for 1M steps on
+# the reported seeds (0-4; Walker2d 0-9) with the shipped evaluation, their report (IQM
+# intervals; add --baseline KEY=VALUE, a key the two differ in, for the probability of
+# improvement), and the study's plots and the two configs' curves in docs/tune/<env>_*.svg.
+# Resumable: run it again after an interruption.
+#
+#   scripts/tune_mujoco.sh hopper configs/ppo_hopper_paper.toml
+#   scripts/tune_mujoco.sh walker
+set -euo pipefail
+cd "$(dirname "$0")/.."
+env="${1:?usage: scripts/tune_mujoco.sh ENV [BASE_CONFIG] (ENV: hopper, walker, ...: see scripts/suite.sh)}"
+config="${2:-configs/ppo_$env.toml}"
+[ -f "$config" ] || { echo "tune_mujoco.sh: no $config" >&2; exit 2; }
+cinder="${CINDER:-target/release/cinder}"
+out="runs/tune-$env"
+"$cinder" tune --config "$config" \
+    --space agent.lr=loguniform:1e-5:1e-3 \
+    --space agent.n_steps=choice:512,1024,2048 \
+    --space agent.minibatch_size=choice:32,64,128,256 \
+    --space agent.n_epochs=choice:5,10,20 \
+    --space agent.gamma=choice:0.98,0.99,0.995 \
+    --space agent.gae_lambda=choice:0.9,0.92,0.95,0.98 \
+    --space agent.clip_range=choice:0.1,0.2,0.3 \
+    --space agent.ent_coef=loguniform:1e-8:1e-2 \
+    --space 'nn.actor_hidden=choice:[64,64],[256,256]' \
+    --space 'nn.critic_hidden=choice:[64,64],[256,256]' \
+    --space 'nn.activation=choice:"tanh","relu"' \
+    --space nn.log_std_init=uniform:-2:0 \
+    --set env.threads=1 --set eval.every=25000 --set eval.episodes=5 --startup-trials 6 \
+    --total-steps 300000 --seeds 200,201 --trials 30 --jobs 2 --pruner median --objective final \
+    --out "$out"
+[ "$env" = walker ] && seeds=0-9 || seeds=0-4
+"$cinder" sweep --config "$out/best.toml" --total-steps 1000000 --set env.threads=1 \
+    --set eval.every=50000 --set eval.episodes=20 --seeds "$seeds" --jobs 2 --out "$out/validate/tuned"
+"$cinder" sweep --config "$config" --seeds "$seeds" --set env.threads=1 --jobs 2 \
+    --out "$out/validate/base"
+"$cinder" report "$out/validate/tuned" "$out/validate/base"
+mkdir -p docs/tune
+cp "$out/history.svg" "docs/tune/${env}_history.svg"
+cp "$out/params.svg" "docs/tune/${env}_params.svg"
+"$cinder" plot --group "tuned=$out/validate/tuned/base" --group "base=$out/validate/base/base" \
+    --title "PPO on $env: the study's best trial against its base config, seeds $seeds" \
+    --out "docs/tune/${env}_validation.svg"
