@@ -10,20 +10,12 @@
 #   scripts/tune_halfcheetah.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# shellcheck source=scripts/tune_space.sh
+source scripts/tune_space.sh
 cinder="${CINDER:-target/release/cinder}"
 out=runs/tune-halfcheetah
 "$cinder" tune --config configs/ppo_halfcheetah_paper.toml \
-    --space agent.lr=loguniform:1e-5:1e-3 \
-    --space agent.n_steps=choice:512,1024,2048 \
-    --space agent.n_epochs=choice:5,10,20 \
-    --space agent.gamma=choice:0.98,0.99,0.995 \
-    --space agent.gae_lambda=choice:0.9,0.92,0.95,0.98 \
-    --space agent.clip_range=choice:0.1,0.2,0.3 \
-    --space agent.ent_coef=loguniform:1e-8:1e-2 \
-    --space 'nn.actor_hidden=choice:[64,64],[256,256]' \
-    --space 'nn.critic_hidden=choice:[64,64],[256,256]' \
-    --space 'nn.activation=choice:"tanh","relu"' \
-    --space nn.log_std_init=uniform:-2:0 \
+    "${rollout_space[@]}" "${update_space[@]}" \
     --set eval.every=25000 --set eval.episodes=5 --startup-trials 6 \
     --total-steps 200000 --seeds 0 --trials 40 --jobs 2 --pruner median --objective final \
     --out "$out"

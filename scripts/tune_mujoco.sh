@@ -14,24 +14,15 @@
 #   scripts/tune_mujoco.sh walker
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# shellcheck source=scripts/tune_space.sh
+source scripts/tune_space.sh
 env="${1:?usage: scripts/tune_mujoco.sh ENV [BASE_CONFIG] (ENV: hopper, walker, ...: see scripts/suite.sh)}"
 config="${2:-configs/ppo_$env.toml}"
 [ -f "$config" ] || { echo "tune_mujoco.sh: no $config" >&2; exit 2; }
 cinder="${CINDER:-target/release/cinder}"
 out="runs/tune-$env"
 "$cinder" tune --config "$config" \
-    --space agent.lr=loguniform:1e-5:1e-3 \
-    --space agent.n_steps=choice:512,1024,2048 \
-    --space agent.minibatch_size=choice:32,64,128,256 \
-    --space agent.n_epochs=choice:5,10,20 \
-    --space agent.gamma=choice:0.98,0.99,0.995 \
-    --space agent.gae_lambda=choice:0.9,0.92,0.95,0.98 \
-    --space agent.clip_range=choice:0.1,0.2,0.3 \
-    --space agent.ent_coef=loguniform:1e-8:1e-2 \
-    --space 'nn.actor_hidden=choice:[64,64],[256,256]' \
-    --space 'nn.critic_hidden=choice:[64,64],[256,256]' \
-    --space 'nn.activation=choice:"tanh","relu"' \
-    --space nn.log_std_init=uniform:-2:0 \
+    "${rollout_space[@]}" "${minibatch_space[@]}" "${update_space[@]}" \
     --set env.threads=1 --set eval.every=25000 --set eval.episodes=5 --startup-trials 6 \
     --total-steps 300000 --seeds 200,201 --trials 30 --jobs 2 --pruner median --objective final \
     --out "$out"
