@@ -265,16 +265,16 @@ impl Storage for PostgresStorage {
             .map_err(err("recording an intermediate value"))
     }
 
-    fn finish(&self, trial: u64, end: &TrialEnd) -> Result<(), StorageError> {
+    fn finish(&self, trial: u64, end: &TrialEnd) -> Result<bool, StorageError> {
         self.lock()
             .execute(
                 &format!(
                     "UPDATE trials SET state = $2, value = $3, error = $4, interrupted = $5,
-                     finished_at = {NOW} WHERE number = $1"
+                     finished_at = {NOW} WHERE number = $1 AND state = 'running'"
                 ),
                 &[&signed(trial), &end.state.name(), &end.value, &end.error, &end.interrupted],
             )
-            .map(|_| ())
+            .map(|n| n == 1)
             .map_err(err("ending a trial"))
     }
 

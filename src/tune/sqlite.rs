@@ -225,14 +225,14 @@ impl Storage for SqliteStorage {
             .map_err(err("recording an intermediate value"))
     }
 
-    fn finish(&self, trial: u64, end: &TrialEnd) -> Result<(), StorageError> {
+    fn finish(&self, trial: u64, end: &TrialEnd) -> Result<bool, StorageError> {
         self.lock()
             .execute(
                 "UPDATE trials SET state = ?2, value = ?3, error = ?4, interrupted = ?5,
-                 finished_at = datetime('now') WHERE number = ?1",
+                 finished_at = datetime('now') WHERE number = ?1 AND state = 'running'",
                 params![trial, end.state.name(), end.value, end.error, end.interrupted],
             )
-            .map(|_| ())
+            .map(|n| n == 1)
             .map_err(err("ending a trial"))
     }
 
@@ -341,7 +341,7 @@ mod tests {
             error: None,
             interrupted: false,
         };
-        db.finish(0, &end).unwrap();
+        assert!(db.finish(0, &end).unwrap());
         drop(db);
         // Reopened: the same study; the trial left running counts until marked interrupted.
         let db = SqliteStorage::open(&path).unwrap();
@@ -356,6 +356,10 @@ mod tests {
         assert_eq!(trials[0].worker, "w0");
         assert!(trials[0].finished_at.is_some());
         assert_eq!((trials[1].state, trials[1].interrupted), (TrialState::Failed, true));
+        // Its worker, paused until then, ends it: too late, it stays failed (and replaced).
+        assert!(!db.finish(1, &end).unwrap(), "a trial marked lost is not finished again");
+        let trials = db.trials().unwrap();
+        assert_eq!((trials[1].state, trials[1].value), (TrialState::Failed, None));
         assert_eq!(
             db.claim_trial(2, "w0", 200.0).unwrap(),
             Some(2),

@@ -59,8 +59,9 @@ pub trait Storage: Send + Sync {
     /// Records an intermediate value.
     fn report(&self, trial: u64, report: &Report) -> Result<(), StorageError>;
 
-    /// Ends a trial in `state` (complete, pruned or failed).
-    fn finish(&self, trial: u64, end: &TrialEnd) -> Result<(), StorageError>;
+    /// Ends a trial in `state` (complete, pruned or failed) if it is still running; false if
+    /// it is not (marked lost meanwhile, and replaced), which leaves it as it is.
+    fn finish(&self, trial: u64, end: &TrialEnd) -> Result<bool, StorageError>;
 
     /// Every trial, by number, with its parameters and intermediate values.
     fn trials(&self) -> Result<Vec<Trial>, StorageError>;

@@ -213,7 +213,17 @@ fn worker(ctx: &Ctx<'_>, name: &str) -> Result<(), TuneError> {
                 interrupted: false,
             },
         };
-        ctx.storage.finish(number, &end)?;
+        if !ctx.storage.finish(number, &end)? {
+            // Another worker saw no heartbeat for --stale-after (this process was paused:
+            // SIGSTOP, a suspended job) and replaced the trial; keeping this result too would
+            // give the study one trial more than asked.
+            tracing::warn!(
+                "trial {number}: marked lost while this worker was paused (no heartbeat for \
+                 over {:?}) and replaced; its result is dropped",
+                ctx.options.stale_after
+            );
+            continue;
+        }
         let how = match (end.state, end.value, &end.error) {
             (TrialState::Complete, Some(v), _) => format!("complete, value {v:.2}"),
             (_, _, Some(e)) => format!("{}: {e}", end.state.name()),
