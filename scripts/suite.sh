@@ -21,7 +21,7 @@ for env in "${envs[@]}"; do
     [ -f "$config" ] || { echo "suite.sh: no $config" >&2; exit 2; }
     seeds="${SEEDS:-0-2}"
     if [ "$mode" = best ]; then
-        [ "$env" = walker ] && seeds="${SEEDS:-0-9}" || seeds="${SEEDS:-0-4}"
+        seeds="${SEEDS:-$(best_seeds "$env")}"
     fi
     "$cinder" sweep --config "$config" --seeds "$seeds" --set env.threads=1 --jobs 2 \
         --out "$runs/$env"

@@ -25,6 +25,11 @@ suite_args() {
     esac
 }
 
+# best_seeds ENV: the seeds an env's best config is reported on (Walker2d-v4: 0-9, else 0-4).
+best_seeds() {
+    if [ "$1" = walker ]; then echo 0-9; else echo 0-4; fi
+}
+
 # config_of ENV: the config ENV's runs use.
 config_of() {
     if [ "$mode" = v4 ] && [ -f "configs/ppo_$1_paper.toml" ]; then

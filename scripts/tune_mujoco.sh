@@ -14,6 +14,8 @@
 #   scripts/tune_mujoco.sh walker
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# shellcheck source=scripts/suite_envs.sh
+source scripts/suite_envs.sh
 # shellcheck source=scripts/tune_space.sh
 source scripts/tune_space.sh
 env="${1:?usage: scripts/tune_mujoco.sh ENV [BASE_CONFIG] (ENV: hopper, walker, ...: see scripts/suite.sh)}"
@@ -26,7 +28,7 @@ out="runs/tune-$env"
     --set env.threads=1 --set eval.every=25000 --set eval.episodes=5 --startup-trials 6 \
     --total-steps 300000 --seeds 200,201 --trials 30 --jobs 2 --pruner median --objective final \
     --out "$out"
-[ "$env" = walker ] && seeds=0-9 || seeds=0-4
+seeds="$(best_seeds "$env")"
 "$cinder" sweep --config "$out/best.toml" --total-steps 1000000 --set env.threads=1 \
     --set eval.every=50000 --set eval.episodes=20 --seeds "$seeds" --jobs 2 --out "$out/validate/tuned"
 "$cinder" sweep --config "$config" --seeds "$seeds" --set env.threads=1 --jobs 2 \
