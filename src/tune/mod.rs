@@ -22,6 +22,7 @@
 //!     space,
 //!     seeds: vec![0, 1],
 //!     total_steps: 40_000,
+//!     stop_after_steps: None,
 //!     objective: Objective::Final,
 //!     pruner: Pruner::parse("median")?,
 //!     sampler_seed: 0,

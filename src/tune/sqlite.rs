@@ -307,6 +307,7 @@ mod tests {
             space: vec![Param::parse("agent.lr=loguniform:1e-4:1e-2").unwrap()],
             seeds: vec![0, 1],
             total_steps: 2048,
+            stop_after_steps: None,
             objective: Objective::Auc,
             pruner: Pruner::parse("median").unwrap(),
             sampler_seed: 7,

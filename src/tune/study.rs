@@ -276,7 +276,11 @@ fn run_trial(ctx: &Ctx<'_>, number: u64) -> Result<TrialEnd, TuneError> {
         let config = ctx.settings.trial_config(&overrides, seed).map_err(TuneError)?;
         let dir = run_dir(ctx.dir, number, seed);
         let mut watch = Watch { ctx, number, seed, evals: 0, own: &mut own, pruned: false };
-        let options = TrainOptions { stop: ctx.options.stop.clone(), ..TrainOptions::new(&dir) };
+        let options = TrainOptions {
+            stop: ctx.options.stop.clone(),
+            stop_after_steps: ctx.settings.run_stop(&config),
+            ..TrainOptions::new(&dir)
+        };
         let result = train(&config, &options, &mut [&mut watch]);
         let pruned = watch.pruned;
         let failed = |error: String, interrupted| TrialEnd {
@@ -286,7 +290,10 @@ fn run_trial(ctx: &Ctx<'_>, number: u64) -> Result<TrialEnd, TuneError> {
             interrupted,
         };
         match result {
-            Ok(_) => dirs.push(dir),
+            // A run stopped at the study's step budget has its evaluation there: it is done.
+            Ok(_) | Err(TrainError::Stopped { reason: StopReason::StepLimit(_), .. }) => {
+                dirs.push(dir)
+            }
             Err(TrainError::Stopped { .. }) if pruned => {
                 return Ok(TrialEnd {
                     state: TrialState::Pruned,

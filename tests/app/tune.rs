@@ -5,7 +5,8 @@
 //! scores the same study twice; the median pruner cuts the steps trained; a second process
 //! joins with `--worker`; a worker with nothing to claim waits for trials running elsewhere and
 //! replaces one whose worker dies; a worker killed with SIGKILL loses only its trial in flight,
-//! and a study stopped by SIGINT continues to its number of trials.
+//! and a study stopped by SIGINT continues to its number of trials; `--stop-after-steps` scores
+//! trials at an early evaluation of runs that keep the full budget's schedule.
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
@@ -180,6 +181,56 @@ fn a_tiny_study_runs_continues_and_reports_its_best() {
     }
 }
 
+/// The rows of a run's CSV log, without its header.
+fn csv_rows(path: &Path) -> Vec<Vec<String>> {
+    let text = std::fs::read_to_string(path).unwrap();
+    text.lines().skip(1).map(|l| l.split(',').map(str::to_string).collect()).collect()
+}
+
+#[test]
+fn stop_after_steps_scores_each_trial_early_in_a_full_runs_schedule() {
+    let dir = tmp("stop_after");
+    let mut args = slow_args(&dir, "2", &["--stop-after-steps", "2048", "--pruner", "none"]);
+    let i = args.iter().position(|a| a == "--total-steps").unwrap() + 1;
+    args[i] = "20480".into();
+    let out = cinder(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = status(&dir);
+    assert!(text.contains("2 trials (study of 2): 2 complete, 0 pruned, 0 failed"), "{text}");
+    // The tiny runs' batch is 2 envs x 256 steps: the evaluation due at 2048 is each run's
+    // last, and training stops one update later, with the learning rate annealed over 20480.
+    for n in 0..2 {
+        let run = dir.join(format!("trial_{n}/s0"));
+        let evals = csv_rows(&run.join("eval.csv"));
+        let steps: Vec<&str> = evals.iter().map(|r| r[0].as_str()).collect();
+        assert_eq!(steps, ["0", "1024", "2048"], "trial {n}");
+        let train = csv_rows(&run.join("train.csv"));
+        let last = train.last().unwrap();
+        assert_eq!(last[0], "2560", "trial {n}");
+        let (first, lr): (f64, f64) = (train[0][11].parse().unwrap(), last[11].parse().unwrap());
+        assert!(lr > 0.8 * first, "trial {n}: lr {lr} at 2560 of 20480 steps, {first} at first");
+    }
+    // The best trial's value is its evaluation at the stop, and best.toml is the full run.
+    let best = text.lines().find(|l| l.starts_with("best: trial ")).unwrap();
+    let n: u64 = best["best: trial ".len()..].split(' ').next().unwrap().parse().unwrap();
+    let evals = csv_rows(&dir.join(format!("trial_{n}/s0/eval.csv")));
+    let value: f64 = evals.last().unwrap()[1].parse().unwrap();
+    assert!(best.contains(&format!("(final {value:.4})")), "{best} against {value}");
+    let config = cinder::Config::load(&dir.join("best.toml"), &[]).unwrap();
+    assert_eq!(config.train.total_steps, 20480);
+    // The same folder with another stop is another study.
+    let mut other = args.clone();
+    let i = other.iter().position(|a| a == "--stop-after-steps").unwrap() + 1;
+    other[i] = "4096".into();
+    let out = cinder(&other.iter().map(String::as_str).collect::<Vec<_>>());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("--stop-after-steps: the study has 2048, this command gives 4096"),
+        "{stderr}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn the_median_pruner_cuts_the_steps_trained() {
     // A wide learning-rate range, so that some trials are clearly worse early on.
@@ -324,6 +375,14 @@ fn bad_input_fails_in_one_line_before_anything_starts() {
                 "postgres://nobody@127.0.0.1:1/x",
             ],
             "cannot connect",
+        ),
+        (
+            &["--space", "agent.lr=uniform:1e-4:1e-3", "--stop-after-steps", "200000"],
+            "--stop-after-steps 200000 is not below --total-steps 200000",
+        ),
+        (
+            &["--space", "agent.lr=uniform:1e-4:1e-3", "--stop-after-steps", "15000"],
+            "not a multiple of eval.every (10000)",
         ),
         (&[], "at least one --space"),
     ];

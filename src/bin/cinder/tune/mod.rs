@@ -50,6 +50,12 @@ pub struct TuneArgs {
     /// Env steps of every run [default: the base config's train.total_steps].
     #[arg(long, value_name = "N")]
     total_steps: Option<u64>,
+    /// Stop every run at the first update boundary at or after N env steps and score it by
+    /// its evaluation there, its schedules still spanning --total-steps: a trial then sees the
+    /// first N steps of a full run (the learning rate annealed over all of it), not a run of N
+    /// steps annealed to zero. A multiple of eval.every [default: runs train to --total-steps].
+    #[arg(long, value_name = "N")]
+    stop_after_steps: Option<u64>,
     /// Stop poor trials at an evaluation: `none`, `median` (Optuna's MedianPruner: 5 startup
     /// trials, never at a run's first evaluation) or `halving` (successive halving, rungs at
     /// 1, 3, 9, ... evaluations).
@@ -190,6 +196,7 @@ fn settings_from_args(args: &TuneArgs) -> Result<(StudySettings, usize), String>
         space,
         seeds,
         total_steps: args.total_steps.unwrap_or(base.train.total_steps),
+        stop_after_steps: args.stop_after_steps,
         objective: Objective::parse(&args.objective)?,
         pruner: Pruner::parse(&args.pruner)?,
         sampler_seed: args.sampler_seed,
@@ -197,6 +204,7 @@ fn settings_from_args(args: &TuneArgs) -> Result<(StudySettings, usize), String>
     };
     // The base config as the study stores it must load, with a seed and the step budget.
     settings.trial_config(&[], settings.seeds[0])?;
+    settings.check_stop()?;
     Ok((settings, base.env.resolved_threads()))
 }
 
